@@ -1,0 +1,36 @@
+/// @file
+/// @brief The gears command line: subcommands are registered from their own files.
+#include <cstdio>
+#include <exception>
+
+#include "commands.hpp"
+#include "gears/core/error.hpp"
+#include "gears/core/log.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gears: local geometry-aware hand-object interaction synthesis (GEARS, CVPR 2024)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "gears 0.1.0");
+  bool quiet = false, verbose = false;
+  app.add_flag("-q,--quiet", quiet, "Print warnings and errors only; no progress bars");
+  app.add_flag("-v,--verbose", verbose, "Print debug messages");
+  app.parse_complete_callback([&] {
+    if (verbose) gears::set_log_level(gears::LogLevel::kDebug);
+    gears::set_quiet(quiet);
+  });
+
+  gears::cli::add_info_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const gears::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+# One Google Benchmark executable per bench/*_bench.cpp, linked against the whole library.
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/*_bench.cpp)
+foreach(src ${bench_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE gears::gears benchmark::benchmark ${GEARS_MALLOC_LIB})
+  target_compile_definitions(${name} PRIVATE GEARS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gears_warnings(${name})
+endforeach()

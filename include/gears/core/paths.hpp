@@ -1,0 +1,15 @@
+/// @file
+/// @brief Where gears finds its shipped assets (open hand files, the default model).
+#pragma once
+
+#include <string>
+
+namespace gears {
+
+/// The assets folder: $GEARS_ASSETS if set, else the source tree's assets/ (compiled in),
+/// else ../share/gears/assets beside the executable.
+std::string assets_dir();
+/// assets_dir() + "/" + relative; throws gears::Error naming the path when it does not exist.
+std::string asset_path(const std::string& relative);
+
+}  // namespace gears

@@ -1,0 +1,57 @@
+/// @file
+/// @brief One hand–object interaction clip in memory, mirroring the sequence file (DESIGN §4).
+#pragma once
+
+#include <string>
+
+#include "gears/core/trajectory.hpp"
+#include "gears/core/types.hpp"
+
+namespace gears {
+
+/// An interaction clip. The inputs (object and wrist trajectories, object mesh) are always
+/// present; the hand keys are filled in ground truth and in synthesis output.
+/// All per-frame arrays have T rows.
+struct Sequence {
+  double fps = 30.0;
+  std::string side = "right";  ///< "right" or "left"
+  std::string obj_mesh;        ///< mesh path relative to the sequence file; empty if embedded
+  Points obj_verts;            ///< #N by 3 embedded template vertices (optional)
+  Faces obj_faces;             ///< #M by 3 embedded template faces (optional)
+  Points obj_transl;           ///< #T by 3
+  Points obj_orient;           ///< #T by 3 axis-angle
+  Points wrist_pos;            ///< #T by 3
+  Points wrist_orient;         ///< #T by 3 axis-angle
+
+  // Hand (optional): MANO/smplx convention, vertices = LBS(β, θ) + transl.
+  Eigen::VectorXf hand_betas;  ///< #S
+  Points hand_orient;          ///< #T by 3 axis-angle about the shaped wrist joint
+  MatrixXfR hand_pose;         ///< #T by 45: 15 local joint rotations, MANO order
+  Points hand_transl;          ///< #T by 3
+  MatrixXfR joints;            ///< #T by 63: 21 joints (DESIGN §3 order) flattened
+  MatrixXfR joints_init;       ///< #T by 63: initial joints of synthesis (optional)
+  MatrixXfR verts;             ///< #T by 3V: hand vertices (optional)
+
+  int num_frames() const { return static_cast<int>(wrist_pos.rows()); }
+  bool has_hand_pose() const { return hand_pose.rows() > 0; }
+  bool has_joints() const { return joints.rows() > 0; }
+  bool has_embedded_mesh() const { return obj_verts.rows() > 0; }
+
+  /// The 21 joints of frame t as #21 by 3.
+  Points joints_at(int t) const;
+  /// Stores #21 by 3 joints as frame t (resizing `joints` to num_frames() rows if empty).
+  void set_joints_at(int t, const Points& j21);
+
+  Trajectory object_trajectory() const {
+    return Trajectory::from_arrays(obj_transl, obj_orient, fps);
+  }
+  Trajectory wrist_trajectory() const {
+    return Trajectory::from_arrays(wrist_pos, wrist_orient, fps);
+  }
+
+  /// Checks lengths, finiteness and side; `where` names the file for the message.
+  /// Throws gears::Error naming the key and frame that is wrong.
+  void validate(const std::string& where) const;
+};
+
+}  // namespace gears

@@ -1,0 +1,67 @@
+/// @file
+/// @brief Sequence accessors and validation.
+#include "gears/core/sequence.hpp"
+
+#include "gears/core/error.hpp"
+#include "gears/core/joints.hpp"
+
+namespace gears {
+
+Points Sequence::joints_at(int t) const {
+  GEARS_CHECK(t >= 0 && t < joints.rows(), "frame ", t, " out of range: the sequence has ",
+              joints.rows(), " frames of joints");
+  Points J(kNumJoints, 3);
+  for (int k = 0; k < kNumJoints; ++k) J.row(k) = joints.block<1, 3>(t, 3 * k);
+  return J;
+}
+
+void Sequence::set_joints_at(int t, const Points& j21) {
+  if (joints.rows() == 0) joints = MatrixXfR::Zero(num_frames(), 3 * kNumJoints);
+  GEARS_CHECK(t >= 0 && t < joints.rows(), "frame ", t, " out of range");
+  for (int k = 0; k < kNumJoints; ++k) joints.block<1, 3>(t, 3 * k) = j21.row(k);
+}
+
+namespace {
+
+template <typename M>
+void check_rows(const M& m, int T, const std::string& where, const char* key, bool optional) {
+  if (optional && m.rows() == 0) return;
+  GEARS_CHECK(m.rows() == T, where, ": key '", key, "' has ", m.rows(),
+              " frames but 'wrist_pos' has ", T, "; every per-frame key needs one row per frame");
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    GEARS_CHECK(m.row(r).allFinite(), where, ": key '", key, "' has a NaN or Inf at frame ", r,
+                "; fix or drop that frame");
+  }
+}
+
+}  // namespace
+
+void Sequence::validate(const std::string& where) const {
+  const int T = num_frames();
+  GEARS_CHECK(T > 0, where, ": key 'wrist_pos' is empty; a sequence needs at least one frame");
+  GEARS_CHECK(fps > 0, where, ": key 'fps' must be positive, got ", fps);
+  GEARS_CHECK(side == "right" || side == "left", where,
+              ": key 'side' must be 'right' or 'left', got '", side, "'");
+  check_rows(wrist_pos, T, where, "wrist_pos", false);
+  check_rows(wrist_orient, T, where, "wrist_orient", false);
+  check_rows(obj_transl, T, where, "obj_transl", false);
+  check_rows(obj_orient, T, where, "obj_orient", false);
+  check_rows(hand_orient, T, where, "hand_orient", true);
+  check_rows(hand_pose, T, where, "hand_pose", true);
+  check_rows(hand_transl, T, where, "hand_transl", true);
+  check_rows(joints, T, where, "joints", true);
+  check_rows(joints_init, T, where, "joints_init", true);
+  check_rows(verts, T, where, "verts", true);
+  GEARS_CHECK(hand_pose.rows() == 0 || hand_pose.cols() == 45, where,
+              ": key 'hand_pose' must have 45 columns (15 joints × axis-angle), got ",
+              hand_pose.cols());
+  GEARS_CHECK(joints.rows() == 0 || joints.cols() == 3 * kNumJoints, where,
+              ": key 'joints' must be (T,21,3)");
+  GEARS_CHECK(
+      !obj_mesh.empty() || obj_verts.rows() > 0, where,
+      ": no object mesh: set 'obj_mesh' to a mesh path or embed 'obj_verts' and 'obj_faces'");
+  GEARS_CHECK(obj_verts.rows() == 0 || obj_faces.rows() > 0, where,
+              ": key 'obj_verts' is present but 'obj_faces' is empty");
+}
+
+}  // namespace gears
