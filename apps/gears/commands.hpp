@@ -1,12 +1,41 @@
 /// @file
-/// @brief Registration of the gears subcommands; one source file per subcommand.
+/// @brief Self-registration of subcommands: each subcommand's source file registers itself,
+/// so adding a command touches only its own file.
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
 
 namespace gears::cli {
 
-// Each adds its subcommand (with its own --help) to the app.
-void add_info_command(CLI::App& app);
+/// Adds one subcommand (with its options, --help and callback) under `parent`.
+using CommandAdder = void (*)(CLI::App& parent);
+
+struct CommandEntry {
+  std::string parent;  ///< "" for a top-level command, else the parent's name (e.g. "hand")
+  std::string name;    ///< for ordering in --help
+  CommandAdder add;
+};
+
+/// All registered commands, in registration order.
+std::vector<CommandEntry>& command_registry();
+
+struct CommandRegistration {
+  CommandRegistration(std::string parent, std::string name, CommandAdder add) {
+    command_registry().push_back({std::move(parent), std::move(name), add});
+  }
+};
+
+/// Adds every registered command to `app`: top-level ones first (sorted by name), then the
+/// nested ones under their parents.
+void add_registered_commands(CLI::App& app);
 
 }  // namespace gears::cli
+
+#define GEARS_CLI_CONCAT_(a, b) a##b
+#define GEARS_CLI_CONCAT(a, b) GEARS_CLI_CONCAT_(a, b)
+/// Registers `adder` as the subcommand `name` under `parent` ("" = top level).
+#define GEARS_REGISTER_COMMAND(parent, name, adder)                                      \
+  static const ::gears::cli::CommandRegistration GEARS_CLI_CONCAT(gears_cmd_, __LINE__)( \
+      parent, name, adder)

@@ -5,6 +5,7 @@
 
 namespace gears::cli {
 
+namespace {
 void add_info_command(CLI::App& app) {
   auto* cmd =
       app.add_subcommand("info", "Summarise a file gears reads (npz, mesh, dataset folder)");
@@ -13,5 +14,9 @@ void add_info_command(CLI::App& app) {
   cmd->callback(
       [] { GEARS_FAIL("info: reading '", path, "' needs the io module, not built yet"); });
 }
+
+}  // namespace
+
+GEARS_REGISTER_COMMAND("", "info", add_info_command);
 
 }  // namespace gears::cli

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     gears::set_quiet(quiet);
   });
 
-  gears::cli::add_info_command(app);
+  gears::cli::add_registered_commands(app);
 
   try {
     app.parse(argc, argv);
