@@ -1,0 +1,193 @@
+/// @file
+/// @brief PointIndex over nanoflann's KD-tree, with a capped, radius-bounded result set.
+#include "gears/geometry/point_index.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <nanoflann.hpp>
+#include <utility>
+
+#include "gears/core/error.hpp"
+#include "parallel.hpp"
+
+namespace gears {
+namespace {
+
+/// nanoflann's dataset interface over our row-major points.
+struct PointsAdaptor {
+  const Points* pts;
+  size_t kdtree_get_point_count() const { return static_cast<size_t>(pts->rows()); }
+  float kdtree_get_pt(uint32_t i, size_t d) const {
+    return (*pts)(i, static_cast<Eigen::Index>(d));
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>,
+                                                 PointsAdaptor, 3, uint32_t>;
+
+/// Keeps the (at most) capacity smallest (distance², index) pairs with distance² ≤ bound, in
+/// sorted order. Neither of nanoflann's result sets does both: KNNResultSet has no radius and
+/// RadiusResultSet no cap (and sorts all hits). Ordering by (distance², index) makes the result
+/// unique even with ties, so it equals a brute-force sort.
+class CappedResultSet {
+ public:
+  using DistanceType = float;
+  using IndexType = uint32_t;
+
+  CappedResultSet(float bound, size_t capacity) : m_bound(bound), m_capacity(capacity) {
+    if (capacity != kNoCap) m_items.reserve(std::min<size_t>(capacity, 1024));
+  }
+  static constexpr size_t kNoCap = std::numeric_limits<size_t>::max();
+
+  size_t size() const { return m_items.size(); }
+  bool full() const { return m_items.size() >= m_capacity; }
+
+  /// nanoflann accepts a candidate when dist < worstDist(), so return the next float above the
+  /// inclusive bound: a point exactly on the sphere, or tied with the current worst, still
+  /// reaches addPoint, which decides with the index as tie-break.
+  float worstDist() const {
+    const float b = full() ? m_items.back().first : m_bound;
+    return std::nextafter(b, std::numeric_limits<float>::infinity());
+  }
+
+  bool addPoint(float dist, uint32_t index) {
+    if (!(dist <= m_bound) || m_capacity == 0) return true;
+    const std::pair<float, uint32_t> item(dist, index);
+    if (m_capacity == kNoCap) {
+      m_items.push_back(item);  // sorted once at the end
+      return true;
+    }
+    if (full()) {
+      if (!(item < m_items.back())) return true;
+      m_items.pop_back();
+    }
+    m_items.insert(std::upper_bound(m_items.begin(), m_items.end(), item), item);
+    return true;
+  }
+
+  void finish() {
+    if (m_capacity == kNoCap) std::sort(m_items.begin(), m_items.end());
+  }
+  const std::vector<std::pair<float, uint32_t>>& items() const { return m_items; }
+
+ private:
+  float m_bound;
+  size_t m_capacity;
+  std::vector<std::pair<float, uint32_t>> m_items;
+};
+
+}  // namespace
+
+struct PointIndex::Impl {
+  Points points;
+  PointsAdaptor adaptor{&points};
+  std::unique_ptr<Tree> tree;  // null for an empty point set
+
+  CappedResultSet search(const Vec3& q, float bound, size_t capacity) const {
+    CappedResultSet rs(bound, capacity);
+    if (tree) tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+    rs.finish();
+    return rs;
+  }
+};
+
+PointIndex::PointIndex(const Points& points) : m_impl(std::make_unique<Impl>()) {
+  GEARS_CHECK(points.allFinite(), "PointIndex: the points contain NaN or infinite coordinates");
+  GEARS_CHECK(points.rows() < std::numeric_limits<int>::max(), "PointIndex: too many points");
+  m_impl->points = points;
+  if (points.rows() > 0) {
+    m_impl->tree =
+        std::make_unique<Tree>(3, m_impl->adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    m_impl->tree->buildIndex();
+  }
+}
+
+PointIndex::~PointIndex() = default;
+PointIndex::PointIndex(PointIndex&&) noexcept = default;
+PointIndex& PointIndex::operator=(PointIndex&&) noexcept = default;
+
+int PointIndex::size() const {
+  return static_cast<int>(m_impl->points.rows());
+}
+const Points& PointIndex::points() const {
+  return m_impl->points;
+}
+
+namespace {
+
+Neighbours to_neighbours(const CappedResultSet& rs) {
+  Neighbours n;
+  n.indices.reserve(rs.size());
+  n.sq_distances.reserve(rs.size());
+  for (const auto& [d, i] : rs.items()) {
+    n.indices.push_back(static_cast<int>(i));
+    n.sq_distances.push_back(d);
+  }
+  return n;
+}
+
+NeighbourTable make_table(Eigen::Index q, int k) {
+  NeighbourTable t;
+  t.indices.setConstant(q, k, -1);
+  t.sq_distances.setConstant(q, k, std::numeric_limits<float>::infinity());
+  t.counts.setZero(q);
+  return t;
+}
+
+void fill_row(NeighbourTable& t, Eigen::Index row, const CappedResultSet& rs) {
+  const auto& items = rs.items();
+  t.counts[row] = static_cast<int>(items.size());
+  for (size_t j = 0; j < items.size(); ++j) {
+    t.indices(row, static_cast<Eigen::Index>(j)) = static_cast<int>(items[j].second);
+    t.sq_distances(row, static_cast<Eigen::Index>(j)) = items[j].first;
+  }
+}
+
+}  // namespace
+
+Neighbours PointIndex::radius_query(const Vec3& q, float r, int max_k) const {
+  GEARS_CHECK(r >= 0, "PointIndex::radius_query: radius must be non-negative, got ", r);
+  GEARS_CHECK(max_k >= 0 || max_k == kUnlimited,
+              "PointIndex::radius_query: max_k must be >= 0 or kUnlimited, got ", max_k);
+  const size_t cap = max_k == kUnlimited ? CappedResultSet::kNoCap : static_cast<size_t>(max_k);
+  return to_neighbours(m_impl->search(q, r * r, cap));
+}
+
+Neighbours PointIndex::knn(const Vec3& q, int k) const {
+  GEARS_CHECK(k >= 0, "PointIndex::knn: k must be non-negative, got ", k);
+  return to_neighbours(
+      m_impl->search(q, std::numeric_limits<float>::infinity(), static_cast<size_t>(k)));
+}
+
+NeighbourTable PointIndex::radius_query(const Points& queries, float r, int max_k) const {
+  GEARS_CHECK(r >= 0, "PointIndex::radius_query: radius must be non-negative, got ", r);
+  GEARS_CHECK(max_k >= 0, "PointIndex::radius_query (batched): max_k must be >= 0, got ", max_k);
+  NeighbourTable t = make_table(queries.rows(), max_k);
+  detail::parallel_for(queries.rows(), 64, [&](long b, long e) {
+    for (long i = b; i < e; ++i) {
+      fill_row(t, i,
+               m_impl->search(Vec3(queries.row(i).transpose()), r * r, static_cast<size_t>(max_k)));
+    }
+  });
+  return t;
+}
+
+NeighbourTable PointIndex::knn(const Points& queries, int k) const {
+  GEARS_CHECK(k >= 0, "PointIndex::knn (batched): k must be non-negative, got ", k);
+  NeighbourTable t = make_table(queries.rows(), k);
+  const float inf = std::numeric_limits<float>::infinity();
+  detail::parallel_for(queries.rows(), 64, [&](long b, long e) {
+    for (long i = b; i < e; ++i) {
+      fill_row(t, i, m_impl->search(Vec3(queries.row(i).transpose()), inf, static_cast<size_t>(k)));
+    }
+  });
+  return t;
+}
+
+}  // namespace gears
