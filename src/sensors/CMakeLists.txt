@@ -1,0 +1,1 @@
+gears_module(sensors DEPS gears::core gears::geometry)
