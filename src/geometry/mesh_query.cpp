@@ -174,7 +174,7 @@ ClosestPoint MeshQuery::closest_point(const Vec3& p) const {
   return s.best;
 }
 
-ClosestPoints MeshQuery::closest_points(const Points& points) const {
+ClosestPoints MeshQuery::closest_point_batch(const Points& points) const {
   const Eigen::Index n = points.rows();
   ClosestPoints out{Points(n, 3), Eigen::VectorXi(n), Eigen::VectorXf(n), Points(n, 3)};
   detail::parallel_for(n, 256, [&](long b, long e) {
@@ -193,8 +193,8 @@ float MeshQuery::unsigned_distance(const Vec3& p) const {
   return closest_point(p).distance;
 }
 
-Eigen::VectorXf MeshQuery::unsigned_distance(const Points& points) const {
-  return closest_points(points).distances;
+Eigen::VectorXf MeshQuery::unsigned_distance_batch(const Points& points) const {
+  return closest_point_batch(points).distances;
 }
 
 float MeshQuery::signed_distance(const Vec3& p) const {
@@ -202,7 +202,7 @@ float MeshQuery::signed_distance(const Vec3& p) const {
   return is_inside(p) ? -d : d;
 }
 
-Eigen::VectorXf MeshQuery::signed_distance(const Points& points) const {
+Eigen::VectorXf MeshQuery::signed_distance_batch(const Points& points) const {
   Eigen::VectorXf d(points.rows());
   detail::parallel_for(points.rows(), 128, [&](long b, long e) {
     for (long i = b; i < e; ++i) d[i] = signed_distance(Vec3(points.row(i).transpose()));
@@ -270,7 +270,7 @@ bool MeshQuery::is_inside(const Vec3& p) const {
   return 2 * votes > kInsideRays;
 }
 
-Eigen::Matrix<bool, Eigen::Dynamic, 1> MeshQuery::is_inside(const Points& points) const {
+Eigen::Matrix<bool, Eigen::Dynamic, 1> MeshQuery::is_inside_batch(const Points& points) const {
   Eigen::Matrix<bool, Eigen::Dynamic, 1> in(points.rows());
   detail::parallel_for(points.rows(), 128, [&](long b, long e) {
     for (long i = b; i < e; ++i) in[i] = is_inside(Vec3(points.row(i).transpose()));

@@ -40,6 +40,7 @@ class CappedResultSet {
   using DistanceType = float;
   using IndexType = uint32_t;
 
+  /// capacity must be at least 1 (the caller answers capacity 0 without searching).
   CappedResultSet(float bound, size_t capacity) : m_bound(bound), m_capacity(capacity) {
     if (capacity != kNoCap) m_items.reserve(std::min<size_t>(capacity, 1024));
   }
@@ -57,7 +58,7 @@ class CappedResultSet {
   }
 
   bool addPoint(float dist, uint32_t index) {
-    if (!(dist <= m_bound) || m_capacity == 0) return true;
+    if (!(dist <= m_bound)) return true;
     const std::pair<float, uint32_t> item(dist, index);
     if (m_capacity == kNoCap) {
       m_items.push_back(item);  // sorted once at the end
@@ -91,7 +92,7 @@ struct PointIndex::Impl {
 
   CappedResultSet search(const Vec3& q, float bound, size_t capacity) const {
     CappedResultSet rs(bound, capacity);
-    if (tree) tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+    if (tree && capacity > 0) tree->findNeighbors(rs, q.data(), nanoflann::SearchParams());
     rs.finish();
     return rs;
   }
@@ -165,7 +166,7 @@ Neighbours PointIndex::knn(const Vec3& q, int k) const {
       m_impl->search(q, std::numeric_limits<float>::infinity(), static_cast<size_t>(k)));
 }
 
-NeighbourTable PointIndex::radius_query(const Points& queries, float r, int max_k) const {
+NeighbourTable PointIndex::radius_query_batch(const Points& queries, float r, int max_k) const {
   GEARS_CHECK(r >= 0, "PointIndex::radius_query: radius must be non-negative, got ", r);
   GEARS_CHECK(max_k >= 0, "PointIndex::radius_query (batched): max_k must be >= 0, got ", max_k);
   NeighbourTable t = make_table(queries.rows(), max_k);
@@ -178,7 +179,7 @@ NeighbourTable PointIndex::radius_query(const Points& queries, float r, int max_
   return t;
 }
 
-NeighbourTable PointIndex::knn(const Points& queries, int k) const {
+NeighbourTable PointIndex::knn_batch(const Points& queries, int k) const {
   GEARS_CHECK(k >= 0, "PointIndex::knn (batched): k must be non-negative, got ", k);
   NeighbourTable t = make_table(queries.rows(), k);
   const float inf = std::numeric_limits<float>::infinity();

@@ -75,22 +75,22 @@ class MeshQuery {
   /// Closest surface point to p (Embree point query with an exact point-triangle distance).
   ClosestPoint closest_point(const Vec3& p) const;
   /// closest_point for each row of #Q by 3 points (two threads for large batches).
-  ClosestPoints closest_points(const Points& points) const;
+  ClosestPoints closest_point_batch(const Points& points) const;
 
   /// Distance from p to the surface.
   float unsigned_distance(const Vec3& p) const;
   /// #Q distances for #Q by 3 points.
-  Eigen::VectorXf unsigned_distance(const Points& points) const;
+  Eigen::VectorXf unsigned_distance_batch(const Points& points) const;
 
   /// Distance to the surface, negative inside (sign from is_inside).
   float signed_distance(const Vec3& p) const;
   /// #Q signed distances for #Q by 3 points.
-  Eigen::VectorXf signed_distance(const Points& points) const;
+  Eigen::VectorXf signed_distance_batch(const Points& points) const;
 
   /// Whether p is inside the solid bounded by the mesh (majority of ray parities, see above).
   bool is_inside(const Vec3& p) const;
   /// #Q inside flags for #Q by 3 points.
-  Eigen::Matrix<bool, Eigen::Dynamic, 1> is_inside(const Points& points) const;
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> is_inside_batch(const Points& points) const;
 
   /// Every crossing of the ray origin + t·direction, 0 < t ≤ t_max, sorted by t. Crossings that
   /// Embree reports more than once (a ray through a shared edge or vertex hits every face there)

@@ -59,9 +59,9 @@ class PointIndex {
 
   /// radius_query for each row of #Q by 3 queries, padded to max_k (≥ 0) columns. Runs on up
   /// to two threads for large batches.
-  NeighbourTable radius_query(const Points& queries, float r, int max_k) const;
+  NeighbourTable radius_query_batch(const Points& queries, float r, int max_k) const;
   /// knn for each row of #Q by 3 queries, padded to k columns.
-  NeighbourTable knn(const Points& queries, int k) const;
+  NeighbourTable knn_batch(const Points& queries, int k) const;
 
  private:
   struct Impl;
