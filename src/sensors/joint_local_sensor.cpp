@@ -22,7 +22,7 @@ std::vector<int> read_joint_local_sensor(const ObjectSurface& surface,
   for (int k = 0; k < J; ++k)
     queries.row(k) = to_object.apply(frames[k].t).cast<float>().transpose();
   const NeighbourTable table =
-      surface.index().radius_query(queries, static_cast<float>(config.radius), K);
+      surface.index().radius_query_batch(queries, static_cast<float>(config.radius), K);
 
   const Points& P = surface.points();
   const Points& N = surface.normals();

@@ -1,0 +1,74 @@
+/// @file
+/// @brief MPJPE, jitter and contact IoU.
+#include "gears/eval/metrics.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "gears/core/error.hpp"
+#include "gears/geometry/point_index.hpp"
+
+namespace gears {
+
+double mpjpe(const MatrixXfR& pred, const MatrixXfR& gt) {
+  GEARS_CHECK(pred.rows() == gt.rows() && pred.cols() == gt.cols() && pred.cols() % 3 == 0,
+              "MPJPE needs joints of equal shape, got ", pred.rows(), "×", pred.cols(), " and ",
+              gt.rows(), "×", gt.cols());
+  const Eigen::Index T = pred.rows(), J = pred.cols() / 3;
+  if (T == 0 || J == 0) return 0.0;
+  double sum = 0;
+  for (Eigen::Index t = 0; t < T; ++t)
+    for (Eigen::Index j = 0; j < J; ++j)
+      sum += (pred.block<1, 3>(t, 3 * j) - gt.block<1, 3>(t, 3 * j)).cast<double>().norm();
+  return sum / static_cast<double>(T * J);
+}
+
+double jitter(const MatrixXfR& joints) {
+  GEARS_CHECK(joints.cols() % 3 == 0, "jitter needs #T by 3J joints, got ", joints.cols(),
+              " columns");
+  const Eigen::Index T = joints.rows(), J = joints.cols() / 3;
+  if (T < 3 || J == 0) return 0.0;
+  double sum = 0;
+  for (Eigen::Index t = 1; t + 1 < T; ++t)
+    for (Eigen::Index j = 0; j < J; ++j) {
+      const Eigen::RowVector3d acc =
+          (joints.block<1, 3>(t + 1, 3 * j) - 2 * joints.block<1, 3>(t, 3 * j) +
+           joints.block<1, 3>(t - 1, 3 * j))
+              .cast<double>();
+      sum += acc.norm();
+    }
+  return sum / static_cast<double>((T - 2) * J);
+}
+
+std::vector<uint8_t> contact_map(const ObjectSurface& surface, const Points& hand_verts_object,
+                                 float threshold) {
+  std::vector<uint8_t> contact(surface.size(), 0);
+  if (hand_verts_object.rows() == 0) return contact;
+  // Index the (fewer) hand vertices, query every object sample.
+  const PointIndex hand(hand_verts_object);
+  const NeighbourTable nearest = hand.knn_batch(surface.points(), 1);
+  const float t2 = threshold * threshold;
+  for (int i = 0; i < surface.size(); ++i) contact[i] = nearest.sq_distances(i, 0) <= t2 ? 1 : 0;
+  return contact;
+}
+
+void ContactIoU::add_frame(const std::vector<uint8_t>& predicted,
+                           const std::vector<uint8_t>& truth) {
+  GEARS_CHECK(predicted.size() == truth.size(), "contact maps differ in size: ", predicted.size(),
+              " vs ", truth.size());
+  size_t inter = 0, uni = 0, gt = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    inter += predicted[i] && truth[i];
+    uni += predicted[i] || truth[i];
+    gt += truth[i];
+  }
+  if (gt == 0) return;  // no ground-truth contact: the frame does not count
+  m_sum += static_cast<double>(inter) / static_cast<double>(uni);
+  ++m_frames;
+}
+
+double ContactIoU::mean() const {
+  return m_frames ? m_sum / m_frames : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace gears
