@@ -1,0 +1,83 @@
+/// @file
+/// @brief JSON loading, saving and typed access with messages that name file and key.
+#include "gears/io/json.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "gears/io/atomic_file.hpp"
+
+namespace gears {
+
+nlohmann::json parse_json(const std::string& text, const std::string& where) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // e.what() reads "[json.exception.parse_error.101] parse error at line 3, column 7: ...".
+    std::string what = e.what();
+    const size_t pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    GEARS_FAIL(where, ": invalid JSON, ", what);
+  }
+}
+
+nlohmann::json load_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  GEARS_CHECK(in.is_open(), path, ": cannot open (", std::strerror(errno), "); check the path");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_json(text.str(), path);
+}
+
+void save_json(const std::string& path, const nlohmann::json& j, int indent) {
+  write_file_atomic(path, j.dump(indent) + "\n");
+}
+
+void check_known_keys(const nlohmann::json& j, const std::vector<std::string>& known,
+                      const std::string& where) {
+  GEARS_CHECK(j.is_object(), where, ": expected a JSON object, got ", j.type_name());
+  for (const auto& item : j.items()) {
+    bool ok = false;
+    for (const std::string& k : known) ok = ok || k == item.key();
+    if (ok) continue;
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    GEARS_FAIL(where, ": unknown key '", item.key(), "' (known keys: ", list,
+               "); check the spelling");
+  }
+}
+
+namespace detail {
+
+void json_type_fail(const nlohmann::json& v, const std::string& path, const std::string& expected,
+                    const std::string& where) {
+  std::string shown = v.dump();
+  if (shown.size() > 60) shown = shown.substr(0, 57) + "...";
+  GEARS_FAIL(where, ": key '", path, "' must be ", expected, ", got ", v.type_name(), " ", shown);
+}
+
+const nlohmann::json* json_find(const nlohmann::json& j, const std::string& key,
+                                const std::string& where) {
+  const nlohmann::json* cur = &j;
+  size_t start = 0;
+  while (true) {
+    const size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? dot : dot - start);
+    if (!cur->is_object()) {
+      const std::string parent = start == 0 ? std::string("(top level)") : key.substr(0, start - 1);
+      GEARS_FAIL(where, ": key '", parent, "' must be an object holding '", part, "', got ",
+                 cur->type_name());
+    }
+    const auto it = cur->find(part);
+    if (it == cur->end()) return nullptr;
+    cur = &*it;
+    if (dot == std::string::npos) return cur;
+    start = dot + 1;
+  }
+}
+
+}  // namespace detail
+
+}  // namespace gears
