@@ -1,0 +1,122 @@
+/// @file
+/// @brief ModelConfig: every size, switch and hyper-parameter of the GEARS networks, their
+/// sensors and their training, read from JSON (keys and defaults in docs/CONFIG.md).
+#pragma once
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gears {
+
+/// Cube sensor of paper §3.1 (Eq. 1): a box rigidly attached to the wrist.
+struct CubeSensorConfig {
+  double side = 0.24;                               ///< box side length (m)
+  std::array<double, 3> offset{-0.12, -0.12, 0.0};  ///< box centre in the wrist frame (m)
+  int num_points = 2000;                            ///< N points (xyz + normal) per frame
+};
+
+/// Trajectory features of the JointInitNet: samples at t + step·i, i = −(samples−1)/2 … +.
+struct TrajectoryConfig {
+  int samples = 21;   ///< odd number of samples centred on the current frame
+  int step = 3;       ///< frames between samples
+  double fps = 30.0;  ///< frame rate the step refers to
+  /// Values per sample: nearest object point (3) + relative position (3) + 6D rotation (6).
+  static constexpr int kValuesPerSample = 12;
+  int feature_dim() const { return samples * kValuesPerSample; }
+};
+
+/// Joint-local sensor of paper §3.2 (Eq. 5–6).
+struct LocalSensorConfig {
+  double radius = 0.025;       ///< ball radius r (m); 0 disables local features (Table 3)
+  int max_points = 300;        ///< K points per joint, padded with a mask channel
+  int surface_samples = 4000;  ///< surface samples per object the ball query runs over
+};
+
+/// JointInitNet (Eq. 1–2): PointNet object encoder ⊕ trajectory → MLP → 20 joints.
+struct JointInitConfig {
+  std::vector<int> encoder_hidden{64,
+                                  128};  ///< point-wise widths (LayerNorm, ReLU) before max-pool
+  int object_feature = 64;               ///< Linear after the max-pool
+  std::vector<int> head_hidden{128, 256, 128};  ///< head MLP hidden widths
+  double dropout = 0.1;
+};
+
+/// LocalPointNet f_feat (shared by all joints) and the joint embedding g_embed (Eq. 7).
+struct LocalNetConfig {
+  std::vector<int> hidden{64, 128, 128};  ///< point-wise widths over (xyz, normal, mask)
+  int out = 128;                          ///< Linear after the masked mean
+  std::vector<int> embed_hidden{64};      ///< g_embed hidden widths
+  int embed_out = 128;                    ///< g_embed output width
+};
+
+/// JointDisplacementNet (Eq. 8–11): interleaved temporal / spatial blocks.
+struct DisplacementConfig {
+  bool enabled = true;              ///< false: the "no displacement network" ablation (init only)
+  std::string mixer = "attention";  ///< "attention" or "fc" (Table 3: attention → FC layers)
+  int blocks = 2;                   ///< each block = temporal (MHA+FFN) then spatial (MHA+FFN)
+  int heads = 4;
+  int ffn = 512;
+  double dropout = 0.1;
+};
+
+/// Training hyper-parameters (DESIGN §5); read by the trainer, carried with the model.
+struct TrainConfig {
+  int window = 30;  ///< frames per training window
+  int stride = 15;  ///< frames between window starts
+  int batch = 16;   ///< windows per batch
+  double lr = 5e-4;
+  double lr_min = 5e-5;
+  int t0_epochs = 50;  ///< cosine warm restart period
+  int epochs = 500;
+  double weight_decay = 0.0;
+  double init_weight = 0.5;  ///< loss = init_weight·L_init + disp_weight·L_disp (Eq. 2, 12)
+  double disp_weight = 0.5;
+  std::uint64_t seed = 0;
+};
+
+/// Training data switches.
+struct DataConfig {
+  bool use_synthetic = true;  ///< false: the "no synthetic sequences" ablation
+};
+
+/// Inference switches.
+struct InferenceConfig {
+  int refine_iterations = 1;  ///< > 1: the "iterative refinement" ablation (refined fed back)
+};
+
+/// The whole configuration a checkpoint is built from.
+struct ModelConfig {
+  std::string name = "paper";
+  std::string device = "cpu";  ///< "cpu" or "cuda" (or "cuda:N")
+  CubeSensorConfig cube;
+  TrajectoryConfig trajectory;
+  LocalSensorConfig local;
+  JointInitConfig joint_init;
+  LocalNetConfig local_net;
+  DisplacementConfig displacement;
+  TrainConfig train;
+  DataConfig data;
+  InferenceConfig inference;
+
+  /// Transformer width d = local_net.out + local_net.embed_out (X = concat(f, e)).
+  int d_model() const { return local_net.out + local_net.embed_out; }
+  /// True when the joint-local features are used (r > 0).
+  bool use_local_features() const { return local.radius > 0.0; }
+};
+
+/// Parses a configuration; absent keys keep their defaults. Throws gears::Error naming the key
+/// path (e.g. "model.displacement.heads") and the expected type on a bad value or unknown key.
+/// `source` names the file in messages.
+ModelConfig model_config_from_json(const nlohmann::json& j, const std::string& source = "config");
+/// Every key with its value (a complete file: parsing it gives the same config back).
+nlohmann::json model_config_to_json(const ModelConfig& c);
+/// Reads and parses a JSON file; throws gears::Error on a missing file or bad JSON.
+ModelConfig load_model_config(const std::string& path);
+/// Checks value ranges and consistency (d divisible by heads, odd trajectory samples, …).
+void validate(const ModelConfig& c, const std::string& source = "config");
+
+}  // namespace gears

@@ -1,0 +1,84 @@
+/// @file
+/// @brief GearsModel: JointInitNet, LocalPointNet, g_embed and JointDisplacementNet wired as in
+/// paper Fig. 2, with the sensors and the IK left to the caller between its two halves.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <functional>
+
+#include "gears/nn/config.hpp"
+#include "gears/nn/joint_displacement_net.hpp"
+#include "gears/nn/joint_init_net.hpp"
+#include "gears/nn/local_point_net.hpp"
+
+namespace gears {
+
+/// What the IK and the joint-local sensor give the second half of the model (all on the
+/// model's device, in the same frame as the joints it was computed from).
+struct LocalSensing {
+  torch::Tensor
+      points;  ///< [B,T,J,K,7] xyz, normal (in T_k, Eq. 6), mask; may be undefined if r = 0
+  torch::Tensor rotations;  ///< [B,T,J,3,3] global rotation of each template frame T_k (Eq. 4)
+  torch::Tensor origins;    ///< [B,T,J,3] origin of each T_k; T_k⁻¹ j_k = Rᵀ(j_k − origin)
+};
+
+/// Calls IK + the joint-local sensor on detached initial joints [B,T,21,3].
+using LocalSensingFn = std::function<LocalSensing(const torch::Tensor& init_joints)>;
+
+/// The two outputs of a forward pass.
+struct GearsOutput {
+  torch::Tensor init;     ///< [B,T,21,3] JointInitNet joints (wrist frame, joint 0 = 0)
+  torch::Tensor refined;  ///< [B,T,21,3] init (detached) + displacements (Eq. 11–12)
+};
+
+/// The loss of Eq. 2 and 12 and its parts.
+struct GearsLoss {
+  torch::Tensor total;  ///< init_weight·init + disp_weight·disp (disp dropped without the net)
+  torch::Tensor init;   ///< MSE of the initial joints over the 20 non-wrist joints
+  torch::Tensor disp;   ///< MSE of the refined joints over the 20 non-wrist joints
+};
+
+/// The whole network of the paper. Built from a ModelConfig; the config is kept with it.
+class GearsModelImpl : public torch::nn::Module {
+ public:
+  static constexpr int kJoints = 21;
+
+  explicit GearsModelImpl(const ModelConfig& config);
+
+  /// cube_points: [B,T,N,6]; trajectory: [B,T,F] (F = config.trajectory.feature_dim())
+  /// → initial joints [B,T,21,3] in the wrist frame; joint 0 (the wrist) is zero.
+  torch::Tensor init_forward(const torch::Tensor& cube_points, const torch::Tensor& trajectory);
+
+  /// sensing: the IK frames and local points computed at init_joints [B,T,21,3]
+  /// → refined joints [B,T,21,3] = init_joints.detach() + d (Eq. 7–11); the wrist stays.
+  /// Without the displacement network (ablation) returns init_joints. For the iterative
+  /// ablation the caller re-runs IK + sensing on the result and calls this again
+  /// (config().inference.refine_iterations times in all).
+  torch::Tensor refine_forward(const LocalSensing& sensing, const torch::Tensor& init_joints);
+
+  /// Both halves with the caller's IK + sensing in between (one refinement).
+  GearsOutput forward(const torch::Tensor& cube_points, const torch::Tensor& trajectory,
+                      const LocalSensingFn& sense);
+
+  /// Eq. 2 and 12 against gt [B,T,21,3] (wrist frame).
+  GearsLoss loss(const GearsOutput& out, const torch::Tensor& gt) const;
+
+  const ModelConfig& config() const { return m_config; }
+
+ private:
+  ModelConfig m_config;
+  JointInitNet m_joint_init{nullptr};
+  LocalPointNet m_local_net{nullptr};
+  JointEmbedding m_embed{nullptr};
+  JointDisplacementNet m_displacement{nullptr};
+};
+TORCH_MODULE(GearsModel);
+
+/// "cpu", "cuda" or "cuda:N" → a device; throws gears::Error when CUDA is asked for but absent.
+torch::Device parse_device(const std::string& name);
+
+/// A model built from config and moved to config.device.
+GearsModel make_gears_model(const ModelConfig& config);
+
+}  // namespace gears

@@ -1,0 +1,310 @@
+/// @file
+/// @brief ModelConfig JSON parsing with key-path errors, serialisation and validation.
+#include "gears/nn/config.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "gears/core/error.hpp"
+
+namespace gears {
+namespace {
+
+using nlohmann::json;
+
+/// Reads one JSON object, remembers which keys were read and rejects the rest, so a typo in a
+/// key is an error rather than a silently ignored setting.
+class Reader {
+ public:
+  Reader(const json& j, std::string path, const std::string& source)
+      : m_j(j), m_path(std::move(path)), m_source(source) {
+    GEARS_CHECK(m_j.is_object(), m_source, ": '", m_path.empty() ? "<root>" : m_path,
+                "' must be a JSON object, got ", m_j.type_name());
+  }
+
+  std::string key_path(const std::string& key) const {
+    return m_path.empty() ? key : m_path + "." + key;
+  }
+
+  const json* find(const std::string& key) {
+    m_seen.insert(key);
+    auto it = m_j.find(key);
+    return it == m_j.end() ? nullptr : &*it;
+  }
+
+  void read(const std::string& key, int& v) {
+    if (const json* x = find(key)) {
+      GEARS_CHECK(x->is_number_integer(), m_source, ": '", key_path(key),
+                  "' must be an integer, got ", x->dump());
+      v = x->get<int>();
+    }
+  }
+  void read(const std::string& key, std::uint64_t& v) {
+    if (const json* x = find(key)) {
+      GEARS_CHECK(x->is_number_unsigned() || (x->is_number_integer() && x->get<long long>() >= 0),
+                  m_source, ": '", key_path(key), "' must be a non-negative integer, got ",
+                  x->dump());
+      v = x->get<std::uint64_t>();
+    }
+  }
+  void read(const std::string& key, double& v) {
+    if (const json* x = find(key)) {
+      GEARS_CHECK(x->is_number(), m_source, ": '", key_path(key), "' must be a number, got ",
+                  x->dump());
+      v = x->get<double>();
+    }
+  }
+  void read(const std::string& key, bool& v) {
+    if (const json* x = find(key)) {
+      GEARS_CHECK(x->is_boolean(), m_source, ": '", key_path(key),
+                  "' must be a boolean (true/false), got ", x->dump());
+      v = x->get<bool>();
+    }
+  }
+  void read(const std::string& key, std::string& v) {
+    if (const json* x = find(key)) {
+      GEARS_CHECK(x->is_string(), m_source, ": '", key_path(key), "' must be a string, got ",
+                  x->dump());
+      v = x->get<std::string>();
+    }
+  }
+  void read(const std::string& key, std::vector<int>& v) {
+    if (const json* x = find(key)) {
+      bool ok = x->is_array();
+      if (ok)
+        for (const auto& e : *x) ok = ok && e.is_number_integer();
+      GEARS_CHECK(ok, m_source, ": '", key_path(key), "' must be an array of integers, got ",
+                  x->dump());
+      v = x->get<std::vector<int>>();
+    }
+  }
+  void read(const std::string& key, std::array<double, 3>& v) {
+    if (const json* x = find(key)) {
+      bool ok = x->is_array() && x->size() == 3;
+      if (ok)
+        for (const auto& e : *x) ok = ok && e.is_number();
+      GEARS_CHECK(ok, m_source, ": '", key_path(key), "' must be an array of 3 numbers, got ",
+                  x->dump());
+      for (int i = 0; i < 3; ++i) v[static_cast<std::size_t>(i)] = (*x)[i].get<double>();
+    }
+  }
+
+  /// A nested object (absent → an empty object, so every default applies).
+  Reader child(const std::string& key) {
+    static const json kEmpty = json::object();
+    const json* x = find(key);
+    return Reader(x ? *x : kEmpty, key_path(key), m_source);
+  }
+
+  /// Rejects keys that were never read.
+  void finish() const {
+    for (auto it = m_j.begin(); it != m_j.end(); ++it)
+      GEARS_CHECK(m_seen.count(it.key()) > 0, m_source, ": unknown key '", key_path(it.key()),
+                  "' (see docs/CONFIG.md for the keys)");
+  }
+
+ private:
+  const json& m_j;
+  std::string m_path;
+  const std::string& m_source;
+  std::set<std::string> m_seen;
+};
+
+}  // namespace
+
+ModelConfig model_config_from_json(const json& j, const std::string& source) {
+  ModelConfig c;
+  Reader root(j, "", source);
+  root.read("name", c.name);
+  root.read("device", c.device);
+  {
+    Reader s = root.child("sensors");
+    {
+      Reader r = s.child("cube");
+      r.read("side", c.cube.side);
+      r.read("offset", c.cube.offset);
+      r.read("points", c.cube.num_points);
+      r.finish();
+    }
+    {
+      Reader r = s.child("trajectory");
+      r.read("samples", c.trajectory.samples);
+      r.read("step", c.trajectory.step);
+      r.read("fps", c.trajectory.fps);
+      r.finish();
+    }
+    {
+      Reader r = s.child("local");
+      r.read("radius", c.local.radius);
+      r.read("max_points", c.local.max_points);
+      r.read("surface_samples", c.local.surface_samples);
+      r.finish();
+    }
+    s.finish();
+  }
+  {
+    Reader m = root.child("model");
+    {
+      Reader r = m.child("joint_init");
+      r.read("encoder", c.joint_init.encoder_hidden);
+      r.read("object_feature", c.joint_init.object_feature);
+      r.read("head", c.joint_init.head_hidden);
+      r.read("dropout", c.joint_init.dropout);
+      r.finish();
+    }
+    {
+      Reader r = m.child("local_net");
+      r.read("hidden", c.local_net.hidden);
+      r.read("out", c.local_net.out);
+      r.read("embed_hidden", c.local_net.embed_hidden);
+      r.read("embed_out", c.local_net.embed_out);
+      r.finish();
+    }
+    {
+      Reader r = m.child("displacement");
+      r.read("enabled", c.displacement.enabled);
+      r.read("mixer", c.displacement.mixer);
+      r.read("blocks", c.displacement.blocks);
+      r.read("heads", c.displacement.heads);
+      r.read("ffn", c.displacement.ffn);
+      r.read("dropout", c.displacement.dropout);
+      r.finish();
+    }
+    m.finish();
+  }
+  {
+    Reader r = root.child("train");
+    r.read("window", c.train.window);
+    r.read("stride", c.train.stride);
+    r.read("batch", c.train.batch);
+    r.read("lr", c.train.lr);
+    r.read("lr_min", c.train.lr_min);
+    r.read("t0_epochs", c.train.t0_epochs);
+    r.read("epochs", c.train.epochs);
+    r.read("weight_decay", c.train.weight_decay);
+    r.read("init_weight", c.train.init_weight);
+    r.read("disp_weight", c.train.disp_weight);
+    r.read("seed", c.train.seed);
+    r.finish();
+  }
+  {
+    Reader r = root.child("data");
+    r.read("use_synthetic", c.data.use_synthetic);
+    r.finish();
+  }
+  {
+    Reader r = root.child("inference");
+    r.read("refine_iterations", c.inference.refine_iterations);
+    r.finish();
+  }
+  root.finish();
+  validate(c, source);
+  return c;
+}
+
+json model_config_to_json(const ModelConfig& c) {
+  json j;
+  j["name"] = c.name;
+  j["device"] = c.device;
+  j["sensors"]["cube"] = {
+      {"side", c.cube.side}, {"offset", c.cube.offset}, {"points", c.cube.num_points}};
+  j["sensors"]["trajectory"] = {
+      {"samples", c.trajectory.samples}, {"step", c.trajectory.step}, {"fps", c.trajectory.fps}};
+  j["sensors"]["local"] = {{"radius", c.local.radius},
+                           {"max_points", c.local.max_points},
+                           {"surface_samples", c.local.surface_samples}};
+  j["model"]["joint_init"] = {{"encoder", c.joint_init.encoder_hidden},
+                              {"object_feature", c.joint_init.object_feature},
+                              {"head", c.joint_init.head_hidden},
+                              {"dropout", c.joint_init.dropout}};
+  j["model"]["local_net"] = {{"hidden", c.local_net.hidden},
+                             {"out", c.local_net.out},
+                             {"embed_hidden", c.local_net.embed_hidden},
+                             {"embed_out", c.local_net.embed_out}};
+  j["model"]["displacement"] = {
+      {"enabled", c.displacement.enabled}, {"mixer", c.displacement.mixer},
+      {"blocks", c.displacement.blocks},   {"heads", c.displacement.heads},
+      {"ffn", c.displacement.ffn},         {"dropout", c.displacement.dropout}};
+  j["train"] = {{"window", c.train.window},
+                {"stride", c.train.stride},
+                {"batch", c.train.batch},
+                {"lr", c.train.lr},
+                {"lr_min", c.train.lr_min},
+                {"t0_epochs", c.train.t0_epochs},
+                {"epochs", c.train.epochs},
+                {"weight_decay", c.train.weight_decay},
+                {"init_weight", c.train.init_weight},
+                {"disp_weight", c.train.disp_weight},
+                {"seed", c.train.seed}};
+  j["data"] = {{"use_synthetic", c.data.use_synthetic}};
+  j["inference"] = {{"refine_iterations", c.inference.refine_iterations}};
+  return j;
+}
+
+ModelConfig load_model_config(const std::string& path) {
+  std::ifstream in(path);
+  GEARS_CHECK(in.good(), path, ": cannot open the configuration file");
+  json j;
+  try {
+    in >> j;
+  } catch (const json::exception& e) {
+    GEARS_FAIL(path, ": not valid JSON (", e.what(), ")");
+  }
+  return model_config_from_json(j, path);
+}
+
+void validate(const ModelConfig& c, const std::string& source) {
+  auto positive = [&](long long v, const char* key) {
+    GEARS_CHECK(v > 0, source, ": '", key, "' must be positive, got ", v);
+  };
+  auto widths = [&](const std::vector<int>& v, const char* key, bool allow_empty) {
+    GEARS_CHECK(allow_empty || !v.empty(), source, ": '", key, "' must list at least one width");
+    for (int w : v) GEARS_CHECK(w > 0, source, ": '", key, "' has a non-positive width ", w);
+  };
+  GEARS_CHECK(c.device == "cpu" || c.device.rfind("cuda", 0) == 0, source,
+              ": 'device' must be \"cpu\" or \"cuda\" (or \"cuda:N\"), got \"", c.device, "\"");
+  GEARS_CHECK(c.cube.side > 0, source, ": 'sensors.cube.side' must be positive, got ", c.cube.side);
+  positive(c.cube.num_points, "sensors.cube.points");
+  positive(c.trajectory.samples, "sensors.trajectory.samples");
+  GEARS_CHECK(c.trajectory.samples % 2 == 1, source,
+              ": 'sensors.trajectory.samples' must be odd (centred on the frame), got ",
+              c.trajectory.samples);
+  positive(c.trajectory.step, "sensors.trajectory.step");
+  GEARS_CHECK(c.trajectory.fps > 0, source, ": 'sensors.trajectory.fps' must be positive");
+  GEARS_CHECK(c.local.radius >= 0, source, ": 'sensors.local.radius' must be >= 0 (0 disables)");
+  positive(c.local.max_points, "sensors.local.max_points");
+  positive(c.local.surface_samples, "sensors.local.surface_samples");
+  widths(c.joint_init.encoder_hidden, "model.joint_init.encoder", false);
+  positive(c.joint_init.object_feature, "model.joint_init.object_feature");
+  widths(c.joint_init.head_hidden, "model.joint_init.head", true);
+  GEARS_CHECK(c.joint_init.dropout >= 0 && c.joint_init.dropout < 1, source,
+              ": 'model.joint_init.dropout' must be in [0, 1)");
+  widths(c.local_net.hidden, "model.local_net.hidden", false);
+  positive(c.local_net.out, "model.local_net.out");
+  widths(c.local_net.embed_hidden, "model.local_net.embed_hidden", true);
+  positive(c.local_net.embed_out, "model.local_net.embed_out");
+  GEARS_CHECK(c.displacement.mixer == "attention" || c.displacement.mixer == "fc", source,
+              ": 'model.displacement.mixer' must be \"attention\" or \"fc\", got \"",
+              c.displacement.mixer, "\"");
+  positive(c.displacement.blocks, "model.displacement.blocks");
+  positive(c.displacement.heads, "model.displacement.heads");
+  positive(c.displacement.ffn, "model.displacement.ffn");
+  GEARS_CHECK(c.d_model() % c.displacement.heads == 0, source,
+              ": the transformer width d = local_net.out + local_net.embed_out = ", c.d_model(),
+              " must be divisible by 'model.displacement.heads' = ", c.displacement.heads);
+  GEARS_CHECK(c.d_model() % 4 == 0, source, ": the transformer width d = ", c.d_model(),
+              " must be divisible by 4 (2-D sinusoidal position code)");
+  GEARS_CHECK(c.displacement.dropout >= 0 && c.displacement.dropout < 1, source,
+              ": 'model.displacement.dropout' must be in [0, 1)");
+  positive(c.train.window, "train.window");
+  positive(c.train.stride, "train.stride");
+  positive(c.train.batch, "train.batch");
+  GEARS_CHECK(c.train.lr > 0 && c.train.lr_min >= 0 && c.train.lr_min <= c.train.lr, source,
+              ": need 0 <= 'train.lr_min' <= 'train.lr' and 'train.lr' > 0");
+  positive(c.train.t0_epochs, "train.t0_epochs");
+  positive(c.train.epochs, "train.epochs");
+  positive(c.inference.refine_iterations, "inference.refine_iterations");
+}
+
+}  // namespace gears
