@@ -6,6 +6,7 @@
 
 #include "gears/core/transform.hpp"
 #include "gears/core/types.hpp"
+#include "gears/io/mesh_io.hpp"
 
 namespace gears {
 
@@ -20,6 +21,11 @@ struct TriangleMesh {
 
   TriangleMesh() = default;
   TriangleMesh(Points v, Faces f) : vertices(std::move(v)), faces(std::move(f)) {}
+
+  /// Loads a mesh file through read_mesh (OBJ, PLY, STL, OFF, glTF; merged, welded by position,
+  /// degenerate faces removed), converted to metres from unit. read_mesh logs its warnings.
+  /// Throws gears::Error when the file is missing, unreadable or holds no triangles.
+  static TriangleMesh load(const std::string& path, LengthUnit unit = LengthUnit::kMetre);
 
   int num_vertices() const { return static_cast<int>(vertices.rows()); }
   int num_faces() const { return static_cast<int>(faces.rows()); }
