@@ -1,0 +1,29 @@
+/// @file
+/// @brief Human-readable summaries of the files gears reads (`gears info`).
+#pragma once
+
+#include <string>
+
+#include "gears/io/mesh_io.hpp"
+
+namespace gears {
+
+/// File kinds `gears info` knows, chosen by extension (case-insensitive).
+enum class FileKind { kNpz, kNpy, kMesh, kJson, kUnknown };
+/// .npz, .npy, .json, or a mesh extension read_mesh accepts (obj, ply, stl, off, gltf, glb).
+FileKind file_kind(const std::string& path);
+
+/// One line per key: name, dtype, shape, and the value for 0-d arrays, short strings and arrays
+/// of at most 4 numbers; refused entries show why. Throws gears::Error on an unreadable file.
+std::string describe_npz(const std::string& path);
+/// The same for a single .npy array.
+std::string describe_npy(const std::string& path);
+/// Vertex and face counts, bounding-box extent (metres), surface area and read_mesh warnings.
+std::string describe_mesh(const std::string& path, const MeshData& mesh);
+/// Top-level keys of a JSON file with their types (and values when short).
+std::string describe_json(const std::string& path);
+
+/// Total triangle area in m² of #V by 3 vertices and #F by 3 faces.
+double surface_area(const Points& vertices, const Faces& faces);
+
+}  // namespace gears

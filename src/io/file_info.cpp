@@ -1,0 +1,147 @@
+/// @file
+/// @brief Summaries of npz/npy/mesh/JSON files for `gears info`.
+#include "gears/io/file_info.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "gears/core/error.hpp"
+#include "gears/io/json.hpp"
+#include "gears/io/npz.hpp"
+
+namespace gears {
+
+namespace {
+
+std::string lower_ext(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+std::string number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.6g", v);
+  return buf;
+}
+
+// The value column: shown for scalars, short strings and tiny arrays only.
+std::string short_value(const NpyArray& a) {
+  if (a.dtype == DType::kUnicode) {
+    if (a.size() != 1) return "";
+    const std::string s = a.strings()[0];
+    return s.size() <= 60 ? "'" + s + "'" : "";
+  }
+  if (a.size() == 0 || a.size() > 4) return "";
+  std::string out = a.ndim() == 0 ? "" : "[";
+  for (int64_t i = 0; i < a.size(); ++i) {
+    if (i) out += ", ";
+    out += a.dtype == DType::kBool ? (a.value(i) != 0 ? "True" : "False") : number(a.value(i));
+  }
+  return out + (a.ndim() == 0 ? "" : "]");
+}
+
+void array_line(std::ostringstream& out, const std::string& key, const NpyArray& a, size_t width) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "  %-*s  %-8s  %-14s", static_cast<int>(width), key.c_str(),
+                dtype_name(a.dtype, a.itemsize).c_str(), shape_str(a.shape).c_str());
+  std::string line = buf;
+  const std::string v = short_value(a);
+  if (!v.empty()) line += "  " + v;
+  while (!line.empty() && line.back() == ' ') line.pop_back();
+  out << line << '\n';
+}
+
+}  // namespace
+
+FileKind file_kind(const std::string& path) {
+  const std::string ext = lower_ext(path);
+  if (ext == ".npz") return FileKind::kNpz;
+  if (ext == ".npy") return FileKind::kNpy;
+  if (ext == ".json") return FileKind::kJson;
+  for (const char* m : {".obj", ".ply", ".stl", ".off", ".gltf", ".glb"}) {
+    if (ext == m) return FileKind::kMesh;
+  }
+  return FileKind::kUnknown;
+}
+
+std::string describe_npz(const std::string& path) {
+  const Npz z = Npz::load(path);
+  std::ostringstream out;
+  const std::vector<std::string> keys = z.keys();
+  out << path << ": npz archive, " << keys.size() << (keys.size() == 1 ? " key" : " keys") << '\n';
+  size_t width = 4;
+  for (const std::string& k : keys) width = std::max(width, k.size());
+  for (const std::string& k : keys) {
+    const std::string why = z.unsupported_reason(k);
+    if (!why.empty()) {
+      out << "  " << k << std::string(width - k.size(), ' ') << "  not readable: " << why << '\n';
+      continue;
+    }
+    array_line(out, k, z.array(k), width);
+  }
+  return out.str();
+}
+
+std::string describe_npy(const std::string& path) {
+  const NpyArray a = load_npy(path);
+  std::ostringstream out;
+  out << path << ": npy array\n";
+  array_line(out, "data", a, 4);
+  return out.str();
+}
+
+double surface_area(const Points& vertices, const Faces& faces) {
+  double area = 0;
+  for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+    const Vec3d a = vertices.row(faces(f, 0)).cast<double>();
+    const Vec3d b = vertices.row(faces(f, 1)).cast<double>();
+    const Vec3d c = vertices.row(faces(f, 2)).cast<double>();
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  return area;
+}
+
+std::string describe_mesh(const std::string& path, const MeshData& m) {
+  std::ostringstream out;
+  const Eigen::RowVector3f lo = m.vertices.colwise().minCoeff();
+  const Eigen::RowVector3f hi = m.vertices.colwise().maxCoeff();
+  const Eigen::RowVector3f ext = hi - lo;
+  out << path << ": triangle mesh\n"
+      << "  vertices  " << m.vertices.rows() << '\n'
+      << "  faces     " << m.faces.rows() << '\n'
+      << "  extent    " << number(ext.x()) << " x " << number(ext.y()) << " x " << number(ext.z())
+      << " m\n"
+      << "  bounds    [" << number(lo.x()) << ", " << number(lo.y()) << ", " << number(lo.z())
+      << "] to [" << number(hi.x()) << ", " << number(hi.y()) << ", " << number(hi.z()) << "]\n"
+      << "  area      " << number(surface_area(m.vertices, m.faces)) << " m^2\n";
+  for (const std::string& w : m.warnings) out << "  warning   " << w << '\n';
+  return out.str();
+}
+
+std::string describe_json(const std::string& path) {
+  const nlohmann::json j = load_json(path);
+  std::ostringstream out;
+  if (!j.is_object()) {
+    out << path << ": JSON " << j.type_name() << '\n';
+    return out.str();
+  }
+  out << path << ": JSON object, " << j.size() << (j.size() == 1 ? " key" : " keys") << '\n';
+  for (const auto& item : j.items()) {
+    const nlohmann::json& v = item.value();
+    out << "  " << item.key() << "  " << v.type_name();
+    if (v.is_array() || v.is_object()) {
+      out << " of " << v.size();
+    } else {
+      const std::string s = v.dump();
+      if (s.size() <= 60) out << "  " << s;
+    }
+    out << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace gears

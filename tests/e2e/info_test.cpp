@@ -1,0 +1,140 @@
+/// @file
+/// @brief `gears info` end to end: summaries of files the test writes, and exit codes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+class InfoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    m_dir =
+        std::filesystem::temp_directory_path() / ("gears_e2e_info_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(m_dir);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(m_dir, ec);
+  }
+  std::string file(const std::string& name) const { return (m_dir / name).string(); }
+  void write(const std::string& name, const std::string& bytes) const {
+    std::ofstream(file(name), std::ios::binary) << bytes;
+  }
+  static std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  CliRun gears(const std::string& args) const {
+    const std::string out = file("stdout.txt"), err = file("stderr.txt");
+    const std::string cmd =
+        std::string("'") + GEARS_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
+    const int status = std::system(cmd.c_str());
+    CliRun r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+
+  std::filesystem::path m_dir;
+};
+
+// A cube of side 2h as an OBJ with quads.
+std::string cube_obj(float h) {
+  std::ostringstream s;
+  for (int i = 0; i < 8; ++i) {
+    s << "v " << (i & 1 ? h : -h) << ' ' << (i & 2 ? h : -h) << ' ' << (i & 4 ? h : -h) << '\n';
+  }
+  s << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+  return s.str();
+}
+
+// A float32 .npy of shape (2,) written byte by byte, as numpy's format 1.0 lays it out.
+std::string small_npy() {
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }";
+  header.append(128 - 10 - header.size() - 1, ' ');  // data starts 64-byte aligned
+  header.push_back('\n');
+  std::string s = "\x93NUMPY";
+  s += std::string("\x01\x00", 2);
+  s.push_back(static_cast<char>(header.size()));
+  s.push_back('\0');
+  s += header;
+  const float v[2] = {1.5f, -2.0f};
+  s.append(reinterpret_cast<const char*>(v), sizeof(v));
+  return s;
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+}  // namespace
+
+TEST_F(InfoTest, SummarisesAMesh) {
+  write("cube.obj", cube_obj(0.05f));
+  const CliRun r = gears("info '" + file("cube.obj") + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "vertices  8\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "faces     12\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "extent    0.1 x 0.1 x 0.1 m")) << r.out;
+  EXPECT_TRUE(contains(r.out, "area      0.06 m^2")) << r.out;
+  EXPECT_FALSE(contains(r.out, "warning")) << r.out;
+
+  write("mm.obj", cube_obj(50.0f));
+  const CliRun mm = gears("info --unit mm '" + file("mm.obj") + "'");
+  ASSERT_EQ(mm.code, 0) << mm.err;
+  EXPECT_TRUE(contains(mm.out, "extent    0.1 x 0.1 x 0.1 m")) << mm.out;
+}
+
+TEST_F(InfoTest, SummarisesArrays) {
+  write("a.npy", small_npy());
+  const CliRun npy = gears("info '" + file("a.npy") + "'");
+  ASSERT_EQ(npy.code, 0) << npy.err;
+  EXPECT_TRUE(contains(npy.out, "float32")) << npy.out;
+  EXPECT_TRUE(contains(npy.out, "(2,)")) << npy.out;
+  EXPECT_TRUE(contains(npy.out, "[1.5, -2]")) << npy.out;
+
+  if (std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "/usr/bin/python3 has no numpy";
+  }
+  const std::string npz = file("seq.npz");
+  ASSERT_EQ(std::system(("/usr/bin/python3 -c \"import numpy as np; np.savez_compressed('" + npz +
+                         "', fps=30.0, side=np.array('right'), "
+                         "joints=np.zeros((10, 21, 3), np.float32))\"")
+                            .c_str()),
+            0);
+  const CliRun r = gears("info '" + npz + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, "3 keys")) << r.out;
+  EXPECT_TRUE(contains(r.out, "'right'")) << r.out;
+  EXPECT_TRUE(contains(r.out, "float32   (10,21,3)")) << r.out;
+  EXPECT_TRUE(contains(r.out, "float64   ()")) << r.out;
+}
+
+TEST_F(InfoTest, BadFilesGiveOneErrorLineAndExitCode2) {
+  write("junk.npz", "not a zip");
+  write("junk.obj", "nonsense");
+  // Each run starts the whole CLI (seconds on a loaded machine): two bad files cover both
+  // readers; the io tests cover the other error cases.
+  for (const std::string name : {"junk.npz", "junk.obj"}) {
+    const CliRun r = gears("info '" + file(name) + "'");
+    EXPECT_EQ(r.code, 2) << name << ": " << r.out << r.err;
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << name << ": " << r.err;
+    EXPECT_TRUE(contains(r.err, name)) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+}
