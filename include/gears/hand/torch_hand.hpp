@@ -1,0 +1,85 @@
+/// @file
+/// @brief Batched, differentiable hand posing with LibTorch (the same LBS as pose_hand).
+#pragma once
+
+#include <torch/torch.h>
+
+#include "gears/hand/hand_model.hpp"
+
+namespace gears {
+
+/// Rodrigues' formula on tensors: axis-angle [..., 3] → rotation matrices [..., 3, 3].
+/// Smooth everywhere (Taylor series near zero), so gradients at the zero pose are exact.
+torch::Tensor batch_rodrigues(const torch::Tensor& aa);
+
+/// Outputs of TorchHand::forward.
+struct TorchHandOutput {
+  torch::Tensor verts;       ///< [B, V, 3]
+  torch::Tensor joints;      ///< [B, 21, 3], DESIGN §3 order
+  torch::Tensor transforms;  ///< [B, 16, 4, 4] world joint frames (rotation, joint position)
+};
+
+/// A HandModel as registered buffers (float32; `->to(torch::kFloat64)` for double). Posing is
+/// differentiable in betas, theta and transl. MANO/smplx convention: vertices = LBS(β, θ) +
+/// transl, pose blend shapes on (R − I) of the 15 local joints.
+class TorchHandImpl : public torch::nn::Module {
+ public:
+  explicit TorchHandImpl(const HandModel& model);
+
+  /// betas [B, S'] (S' ≤ S; S' = 0 allowed), theta [B, 16, 3] axis-angle (row 0 global
+  /// orientation about the shaped wrist, rows 1–15 local, MANO order), transl [B, 3].
+  TorchHandOutput forward(const torch::Tensor& betas, const torch::Tensor& theta,
+                          const torch::Tensor& transl);
+
+  /// Joints only, [B, 21, 3]: skins just the 5 tip vertices, so it costs O(B) instead of
+  /// O(B·V). Same values as forward(...).joints. The fitting loop uses it.
+  torch::Tensor joints(const torch::Tensor& betas, const torch::Tensor& theta,
+                       const torch::Tensor& transl);
+
+  /// PCA pose space (needs hands_components). Uses smplx's default flat_hand_mean = false:
+  /// local pose = hands_mean + coeffs · hands_components[:N], so zero coefficients give the
+  /// mean pose. pca [B, N] (N ≤ number of components) → local pose [B, 45].
+  torch::Tensor pca_to_pose(const torch::Tensor& pca) const;
+  /// forward() with the local pose given as PCA coefficients: orient [B, 3], pca [B, N].
+  TorchHandOutput forward_pca(const torch::Tensor& betas, const torch::Tensor& orient,
+                              const torch::Tensor& pca, const torch::Tensor& transl);
+
+  /// Shaped rest joints [B, 16, 3] = J_regressor (v_template + shapedirs β).
+  torch::Tensor rest_joints(const torch::Tensor& betas) const;
+  /// Shaped rest skeleton [B, 21, 3]: rest joints and the shaped tip vertices (the IK
+  /// template {j̄_k} of paper Eq. 3).
+  torch::Tensor rest_skeleton(const torch::Tensor& betas) const;
+
+  int num_betas() const { return m_num_betas; }
+  int num_verts() const { return m_num_verts; }
+  bool has_pca() const { return m_has_pca; }
+  /// Joint limits [45, 2] (min, max) or an undefined tensor when the model has none.
+  const torch::Tensor& joint_limits() const { return m_joint_limits; }
+  /// Faces [F, 3] int64, on the CPU.
+  const torch::Tensor& faces() const { return m_faces; }
+
+ private:
+  /// Buffers of one vertex set (all vertices, or only the tips).
+  struct VertexSet {
+    torch::Tensor v_template;  ///< [N, 3]
+    torch::Tensor shapedirs;   ///< [3N, S]
+    torch::Tensor posedirs;    ///< [3N, 135]
+    torch::Tensor weights;     ///< [N, 16]
+  };
+  /// LBS of one vertex set; also returns the shaped rest joints and world transforms.
+  torch::Tensor skin(const VertexSet& set, const torch::Tensor& betas, const torch::Tensor& theta,
+                     const torch::Tensor& transl, torch::Tensor* transforms);
+  void check_inputs(const torch::Tensor& betas, const torch::Tensor& theta,
+                    const torch::Tensor& transl) const;
+
+  int m_num_betas = 0;
+  int m_num_verts = 0;
+  bool m_has_pca = false;
+  VertexSet m_all, m_tips;
+  torch::Tensor m_J_template;   ///< [16, 3] J_regressor · v_template
+  torch::Tensor m_J_shapedirs;  ///< [48, S] J_regressor applied to each shape direction
+  torch::Tensor m_hands_components, m_hands_mean, m_joint_limits, m_faces, m_tip_ids;
+};
+TORCH_MODULE(TorchHand);
+
+}  // namespace gears

@@ -1,0 +1,223 @@
+/// @file
+/// @brief Batched LibTorch linear blend skinning, the tensor twin of pose_hand.cpp.
+#include "gears/hand/torch_hand.hpp"
+
+#include <sstream>
+
+#include "gears/core/error.hpp"
+
+namespace gears {
+
+namespace {
+
+using torch::indexing::Slice;
+
+/// MANO's kintree has depth 3 below the wrist: the 5 knuckles, then the 5 middle joints,
+/// then the 5 distal joints. Forward kinematics runs one batched step per level.
+const std::array<std::array<int64_t, 5>, 3> kLevels = {{
+    {1, 4, 7, 10, 13},
+    {2, 5, 8, 11, 14},
+    {3, 6, 9, 12, 15},
+}};
+
+torch::Tensor level_index(int l) {
+  return torch::tensor(std::vector<int64_t>(kLevels[l].begin(), kLevels[l].end()), torch::kLong);
+}
+
+/// Position of each joint in the concatenation [0, level 1, level 2, level 3].
+torch::Tensor unlevel_index() {
+  std::vector<int64_t> inv(kNumSkinJoints);
+  inv[0] = 0;
+  for (int l = 0; l < 3; ++l)
+    for (int i = 0; i < 5; ++i) inv[kLevels[l][i]] = 1 + 5 * l + i;
+  return torch::tensor(inv, torch::kLong);
+}
+
+torch::Tensor to_tensor(const MatrixXfR& m) {
+  return torch::from_blob(const_cast<float*>(m.data()), {m.rows(), m.cols()}, torch::kFloat32)
+      .clone();
+}
+
+std::string sizes(const torch::Tensor& t) {
+  std::ostringstream s;
+  s << t.sizes();
+  return s.str();
+}
+
+}  // namespace
+
+torch::Tensor batch_rodrigues(const torch::Tensor& aa) {
+  const auto a2 = (aa * aa).sum(-1, /*keepdim=*/true).unsqueeze(-1);  // [..., 1, 1]
+  // Both branches are evaluated, so the large-angle branch must not see a zero denominator
+  // (its NaN gradient would leak through where()).
+  const auto small = a2 < 1e-8;
+  const auto a2s = torch::where(small, torch::ones_like(a2), a2);
+  const auto a = torch::sqrt(a2s);
+  const auto A = torch::where(small, 1.0 - a2 / 6.0, torch::sin(a) / a);
+  const auto B = torch::where(small, 0.5 - a2 / 24.0, (1.0 - torch::cos(a)) / a2s);
+  const auto x = aa.select(-1, 0), y = aa.select(-1, 1), z = aa.select(-1, 2);
+  const auto o = torch::zeros_like(x);
+  auto new_sizes = aa.sizes().vec();
+  new_sizes.back() = 3;
+  new_sizes.push_back(3);
+  const auto K = torch::stack({o, -z, y, z, o, -x, -y, x, o}, -1).view(new_sizes);
+  const auto eye = torch::eye(3, aa.options());
+  // K² = a aᵀ − |a|² I.
+  const auto K2 = aa.unsqueeze(-1) * aa.unsqueeze(-2) - a2 * eye;
+  return eye + A * K + B * K2;
+}
+
+TorchHandImpl::TorchHandImpl(const HandModel& model) {
+  model.validate("TorchHand");
+  m_num_betas = model.num_betas();
+  m_num_verts = model.num_verts();
+  m_has_pca = model.has_pca();
+  const int V = m_num_verts;
+
+  m_all.v_template = register_buffer("v_template", to_tensor(model.v_template));
+  m_all.shapedirs = register_buffer("shapedirs", to_tensor(model.shapedirs));
+  m_all.posedirs = register_buffer("posedirs", to_tensor(model.posedirs));
+  m_all.weights = register_buffer("weights", to_tensor(model.weights));
+
+  std::vector<int64_t> tips(model.tip_vertex_ids.begin(), model.tip_vertex_ids.end());
+  // Integer tensors stay unregistered: Module::to(dtype) would convert them to floats.
+  m_tip_ids = torch::tensor(tips, torch::kLong);
+  std::vector<int64_t> tip_rows;
+  for (int64_t t : tips)
+    for (int c = 0; c < 3; ++c) tip_rows.push_back(3 * t + c);
+  const auto rows = torch::tensor(tip_rows, torch::kLong);
+  m_tips.v_template = register_buffer("tip_template", m_all.v_template.index_select(0, m_tip_ids));
+  m_tips.shapedirs = register_buffer("tip_shapedirs", m_all.shapedirs.index_select(0, rows));
+  m_tips.posedirs = register_buffer("tip_posedirs", m_all.posedirs.index_select(0, rows));
+  m_tips.weights = register_buffer("tip_weights", m_all.weights.index_select(0, m_tip_ids));
+
+  // The regressor is linear, so shaped rest joints are J_template + J_shapedirs β and the
+  // [16, V] regressor never touches a batch.
+  const auto jr = to_tensor(model.J_regressor);
+  m_J_template = register_buffer("J_template", jr.matmul(m_all.v_template));
+  const auto sd = m_all.shapedirs.view({V, 3, m_num_betas});
+  m_J_shapedirs = register_buffer(
+      "J_shapedirs", torch::einsum("jv,vcs->jcs", {jr, sd}).reshape({3 * kNumSkinJoints, -1}));
+
+  Faces f = model.faces;
+  m_faces = torch::from_blob(f.data(), {f.rows(), 3}, torch::kInt32).to(torch::kLong).clone();
+  if (model.has_joint_limits())
+    m_joint_limits = register_buffer("joint_limits", to_tensor(model.joint_limits));
+  if (m_has_pca) {
+    m_hands_components = register_buffer("hands_components", to_tensor(model.hands_components));
+    Eigen::VectorXf mean = model.hands_mean;
+    m_hands_mean =
+        register_buffer("hands_mean", torch::from_blob(mean.data(), {45}, torch::kFloat32).clone());
+  }
+}
+
+void TorchHandImpl::check_inputs(const torch::Tensor& betas, const torch::Tensor& theta,
+                                 const torch::Tensor& transl) const {
+  GEARS_CHECK(theta.dim() == 3 && theta.size(1) == kNumSkinJoints && theta.size(2) == 3,
+              "TorchHand: theta must be [B,16,3] axis-angle, got ", sizes(theta));
+  const int64_t B = theta.size(0);
+  GEARS_CHECK(betas.dim() == 2 && betas.size(0) == B && betas.size(1) <= m_num_betas,
+              "TorchHand: betas must be [B,S'] with B = ", B, " and S' <= ", m_num_betas, ", got ",
+              sizes(betas));
+  GEARS_CHECK(transl.dim() == 2 && transl.size(0) == B && transl.size(1) == 3,
+              "TorchHand: transl must be [B,3] with B = ", B, ", got ", sizes(transl));
+}
+
+torch::Tensor TorchHandImpl::rest_joints(const torch::Tensor& betas) const {
+  const int64_t B = betas.size(0), S = betas.size(1);
+  auto J = m_J_template.unsqueeze(0).expand({B, kNumSkinJoints, 3});
+  if (S == 0) return J.contiguous();
+  return J +
+         betas.matmul(m_J_shapedirs.index({Slice(), Slice(0, S)}).t()).view({B, kNumSkinJoints, 3});
+}
+
+torch::Tensor TorchHandImpl::rest_skeleton(const torch::Tensor& betas) const {
+  const int64_t B = betas.size(0), S = betas.size(1);
+  auto tips = m_tips.v_template.unsqueeze(0).expand({B, kNumFingers, 3});
+  if (S > 0)
+    tips =
+        tips +
+        betas.matmul(m_tips.shapedirs.index({Slice(), Slice(0, S)}).t()).view({B, kNumFingers, 3});
+  return torch::cat({rest_joints(betas), tips}, 1);
+}
+
+torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& betas,
+                                  const torch::Tensor& theta, const torch::Tensor& transl,
+                                  torch::Tensor* transforms) {
+  const int64_t B = theta.size(0), S = betas.size(1), N = set.v_template.size(0);
+  const auto J = rest_joints(betas);      // [B, 16, 3]
+  const auto R = batch_rodrigues(theta);  // [B, 16, 3, 3]
+
+  auto v = set.v_template.unsqueeze(0).expand({B, N, 3});
+  if (S > 0) v = v + betas.matmul(set.shapedirs.index({Slice(), Slice(0, S)}).t()).view({B, N, 3});
+  const auto eye = torch::eye(3, R.options());
+  const auto feat = (R.index({Slice(), Slice(1)}) - eye).reshape({B, 9 * (kNumSkinJoints - 1)});
+  v = v + feat.matmul(set.posedirs.t()).view({B, N, 3});
+
+  // Forward kinematics level by level: G_k = G_pa R_k, t_k = t_pa + G_pa (J_k − J_pa).
+  std::vector<torch::Tensor> Gs = {R.index({Slice(), Slice(0, 1)})};
+  std::vector<torch::Tensor> ts = {J.index({Slice(), Slice(0, 1)})};
+  for (int l = 0; l < 3; ++l) {
+    const auto idx = level_index(l).to(theta.device());
+    const auto Gp = l == 0 ? Gs[0].expand({B, 5, 3, 3}) : Gs.back();
+    const auto tp = l == 0 ? ts[0].expand({B, 5, 3}) : ts.back();
+    const auto Jp = l == 0 ? J.index({Slice(), Slice(0, 1)}).expand({B, 5, 3})
+                           : J.index_select(1, level_index(l - 1).to(theta.device()));
+    const auto Jk = J.index_select(1, idx);
+    Gs.push_back(Gp.matmul(R.index_select(1, idx)));
+    ts.push_back(tp + (Gp * (Jk - Jp).unsqueeze(-2)).sum(-1));
+  }
+  const auto inv = unlevel_index().to(theta.device());
+  const auto G = torch::cat(Gs, 1).index_select(1, inv);  // [B, 16, 3, 3]
+  const auto t = torch::cat(ts, 1).index_select(1, inv);  // [B, 16, 3]
+
+  // Transforms relative to the rest pose, blended per vertex: x ↦ G (x − J) + t.
+  const auto a = t - (G * J.unsqueeze(-2)).sum(-1);
+  const auto A = torch::cat({G, a.unsqueeze(-1)}, -1).view({B, kNumSkinJoints, 12});
+  const auto T = set.weights.matmul(A).view({B, N, 3, 4});  // [B, N, 3, 4]
+  const auto out = (T.index({"...", Slice(0, 3)}) * v.unsqueeze(-2)).sum(-1) + T.index({"...", 3}) +
+                   transl.unsqueeze(1);
+
+  if (transforms) {
+    const auto top = torch::cat({G, (t + transl.unsqueeze(1)).unsqueeze(-1)}, -1);
+    auto bottom = torch::zeros({B, kNumSkinJoints, 1, 4}, R.options());
+    bottom.index_put_({"...", 3}, 1.0);
+    *transforms = torch::cat({top, bottom}, -2);
+  }
+  return out;
+}
+
+TorchHandOutput TorchHandImpl::forward(const torch::Tensor& betas, const torch::Tensor& theta,
+                                       const torch::Tensor& transl) {
+  check_inputs(betas, theta, transl);
+  TorchHandOutput out;
+  out.verts = skin(m_all, betas, theta, transl, &out.transforms);
+  const auto skel = out.transforms.index({Slice(), Slice(), Slice(0, 3), 3});
+  out.joints = torch::cat({skel, out.verts.index_select(1, m_tip_ids.to(out.verts.device()))}, 1);
+  return out;
+}
+
+torch::Tensor TorchHandImpl::joints(const torch::Tensor& betas, const torch::Tensor& theta,
+                                    const torch::Tensor& transl) {
+  check_inputs(betas, theta, transl);
+  torch::Tensor transforms;
+  const auto tips = skin(m_tips, betas, theta, transl, &transforms);
+  return torch::cat({transforms.index({Slice(), Slice(), Slice(0, 3), 3}), tips}, 1);
+}
+
+torch::Tensor TorchHandImpl::pca_to_pose(const torch::Tensor& pca) const {
+  GEARS_CHECK(m_has_pca, "TorchHand: the hand file has no hands_components (PCA pose space)");
+  GEARS_CHECK(pca.dim() == 2 && pca.size(1) <= m_hands_components.size(0),
+              "TorchHand: pca must be [B,N] with N <= ", m_hands_components.size(0), ", got ",
+              sizes(pca));
+  return m_hands_mean + pca.matmul(m_hands_components.index({Slice(0, pca.size(1))}));
+}
+
+TorchHandOutput TorchHandImpl::forward_pca(const torch::Tensor& betas, const torch::Tensor& orient,
+                                           const torch::Tensor& pca, const torch::Tensor& transl) {
+  const auto pose = pca_to_pose(pca);
+  const auto theta = torch::cat({orient.unsqueeze(1), pose.view({-1, 15, 3})}, 1);
+  return forward(betas, theta, transl);
+}
+
+}  // namespace gears

@@ -1,0 +1,228 @@
+/// @file
+/// @brief Posing: zero pose, rigid global motion, shape, Eigen = LibTorch, autograd.
+#include "gears/hand/pose_hand.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
+#include "gears/hand/torch_hand.hpp"
+#include "test_hand.hpp"
+
+namespace gears {
+namespace {
+
+HandTheta random_theta(std::mt19937& rng, float scale) {
+  std::normal_distribution<float> n(0.0f, scale);
+  HandTheta t;
+  for (int i = 0; i < t.size(); ++i) t.data()[i] = n(rng);
+  return t;
+}
+
+torch::Tensor tensor_of(const Points& p) {
+  return torch::from_blob(const_cast<float*>(p.data()), {p.rows(), 3}, torch::kFloat32).clone();
+}
+
+void check_zero_pose(const HandModel& m) {
+  HandPose p;
+  const PosedHand h = pose_hand(m, p);
+  EXPECT_LT((h.verts - m.v_template).cwiseAbs().maxCoeff(), 1e-7f);
+  const Points J = m.J_regressor * m.v_template;
+  EXPECT_LT((h.joints.topRows(16) - J).cwiseAbs().maxCoeff(), 1e-7f);
+  for (int i = 0; i < kNumFingers; ++i)
+    EXPECT_EQ(h.joints.row(kTipJoints[i]), m.v_template.row(m.tip_vertex_ids[i]));
+  for (int k = 0; k < 16; ++k) {
+    EXPECT_TRUE((h.transforms[k].topLeftCorner<3, 3>().isIdentity(1e-7f)));
+    EXPECT_TRUE((h.transforms[k].topRightCorner<3, 1>().isApprox(J.row(k).transpose())));
+  }
+}
+
+TEST(PoseHand, ZeroPoseIsTemplate) {
+  check_zero_pose(test::make_test_hand());
+}
+
+TEST(PoseHand, FixtureRegressorReproducesSkeleton) {
+  const HandModel m = test::make_test_hand();
+  EXPECT_LT((rest_skeleton(m, Eigen::VectorXf()) - test::fixture_skeleton()).cwiseAbs().maxCoeff(),
+            1e-6f);
+}
+
+void check_rigid_global(const HandModel& m) {
+  std::mt19937 rng(11);
+  HandPose base;
+  base.betas = Eigen::VectorXf::Zero(m.num_betas());
+  base.betas[0] = 0.5f;
+  base.theta = random_theta(rng, 0.3f);
+  base.theta.row(0).setZero();
+  const PosedHand h0 = pose_hand(m, base);
+  const Vec3 j0 = h0.joints.row(0).transpose();
+  for (int trial = 0; trial < 3; ++trial) {
+    HandPose p = base;
+    p.theta.row(0) = random_theta(rng, 1.0f).row(0);
+    p.transl = Vec3(0.3f * trial, -0.1f, 0.05f);
+    const Mat3 R = axis_angle_to_matrix(p.theta.row(0).transpose().cast<double>()).cast<float>();
+    const PosedHand h = pose_hand(m, p);
+    // The global orientation rotates about the shaped wrist joint, then transl is added.
+    for (int v = 0; v < m.num_verts(); ++v) {
+      const Vec3 expect = R * (h0.verts.row(v).transpose() - j0) + j0 + p.transl;
+      ASSERT_LT((h.verts.row(v).transpose() - expect).norm(), 2e-6f) << "vertex " << v;
+    }
+    for (int j = 0; j < kNumJoints; ++j) {
+      const Vec3 expect = R * (h0.joints.row(j).transpose() - j0) + j0 + p.transl;
+      EXPECT_LT((h.joints.row(j).transpose() - expect).norm(), 2e-6f) << "joint " << j;
+    }
+  }
+}
+
+TEST(PoseHand, GlobalRotationAndTranslationAreRigid) {
+  check_rigid_global(test::make_test_hand());
+}
+
+TEST(PoseHand, ShapeMovesTheRestJoints) {
+  const HandModel m = test::make_test_hand();
+  HandPose p;
+  p.betas = Eigen::Vector2f(1.0f, 0.0f);  // fixture shape 0 scales by 1.1 about the wrist
+  const PosedHand h = pose_hand(m, p);
+  EXPECT_LT((h.joints - 1.1f * test::fixture_skeleton()).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_THROW(
+      {
+        p.betas = Eigen::VectorXf::Zero(3);
+        pose_hand(m, p);
+      },
+      Error);
+}
+
+TEST(PoseHand, PoseBlendShapesAreApplied) {
+  // With the fixture's random posedirs the posed mesh differs from pure skinning.
+  HandModel m = test::make_test_hand();
+  std::mt19937 rng(2);
+  HandPose p;
+  p.theta = random_theta(rng, 0.5f);
+  const PosedHand with = pose_hand(m, p);
+  m.posedirs.setZero();
+  const PosedHand without = pose_hand(m, p);
+  EXPECT_GT((with.verts - without.verts).cwiseAbs().maxCoeff(), 1e-4f);
+  EXPECT_EQ(with.joints, without.joints);  // the fixture's tips carry no pose blend shapes
+}
+
+void check_eigen_equals_torch(const HandModel& m, int B) {
+  torch::NoGradGuard no_grad;
+  TorchHand th(m);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  std::vector<HandPose> poses(B);
+  auto betas = torch::zeros({B, m.num_betas()});
+  auto theta = torch::zeros({B, 16, 3});
+  auto transl = torch::zeros({B, 3});
+  for (int b = 0; b < B; ++b) {
+    poses[b].betas = Eigen::VectorXf::Zero(m.num_betas());
+    for (int s = 0; s < m.num_betas(); ++s) poses[b].betas[s] = n(rng);
+    poses[b].theta = random_theta(rng, 0.7f);
+    if (b == 0) poses[b].theta.setZero();
+    poses[b].transl = Vec3(n(rng), n(rng), n(rng)) * 0.1f;
+    betas[b] = torch::from_blob(poses[b].betas.data(), {m.num_betas()}).clone();
+    theta[b] = torch::from_blob(poses[b].theta.data(), {16, 3}).clone();
+    transl[b] = torch::from_blob(poses[b].transl.data(), {3}).clone();
+  }
+  const TorchHandOutput out = th->forward(betas, theta, transl);
+  const auto joints_only = th->joints(betas, theta, transl);
+  ASSERT_EQ(out.verts.sizes(), (std::vector<int64_t>{B, m.num_verts(), 3}));
+  ASSERT_EQ(out.joints.sizes(), (std::vector<int64_t>{B, 21, 3}));
+  ASSERT_EQ(out.transforms.sizes(), (std::vector<int64_t>{B, 16, 4, 4}));
+  EXPECT_LT((joints_only - out.joints).abs().max().item<float>(), 1e-6f);
+  for (int b = 0; b < B; ++b) {
+    const PosedHand h = pose_hand(m, poses[b]);
+    EXPECT_LT((out.verts[b] - tensor_of(h.verts)).abs().max().item<float>(), 1e-5f) << b;
+    EXPECT_LT((out.joints[b] - tensor_of(h.joints)).abs().max().item<float>(), 1e-5f) << b;
+    for (int k = 0; k < 16; ++k) {
+      Mat4 T = h.transforms[k];
+      const auto t = torch::from_blob(T.data(), {4, 4}).t();  // Eigen is column-major
+      EXPECT_LT((out.transforms[b][k] - t).abs().max().item<float>(), 1e-5f) << b << " " << k;
+    }
+  }
+}
+
+TEST(TorchHand, MatchesEigen) {
+  check_eigen_equals_torch(test::make_test_hand(), 6);
+}
+
+TEST(TorchHand, FewerBetasAndPca) {
+  const HandModel m = test::make_test_hand();
+  TorchHand th(m);
+  torch::NoGradGuard no_grad;
+  const auto theta = 0.3 * torch::randn({3, 16, 3});
+  const auto transl = torch::randn({3, 3});
+  const auto full = th->forward(torch::zeros({3, 2}), theta, transl);
+  const auto none = th->forward(torch::zeros({3, 0}), theta, transl);
+  EXPECT_LT((full.verts - none.verts).abs().max().item<float>(), 1e-7f);
+  // PCA: zero coefficients give hands_mean; decoding equals forward on the decoded pose.
+  const auto pca = torch::randn({3, 5});
+  const auto orient = theta.index({torch::indexing::Slice(), 0});
+  const auto viapca = th->forward_pca(torch::zeros({3, 2}), orient, pca, transl);
+  const auto pose = th->pca_to_pose(pca);
+  Eigen::VectorXf c(5);
+  for (int i = 0; i < 5; ++i) c[i] = pca[1][i].item<float>();
+  const Eigen::VectorXf expect = m.hands_components.topRows(5).transpose() * c + m.hands_mean;
+  for (int d = 0; d < 45; ++d) EXPECT_NEAR(pose[1][d].item<float>(), expect[d], 1e-5f);
+  const auto th2 = torch::cat({orient.unsqueeze(1), pose.view({3, 15, 3})}, 1);
+  EXPECT_LT((viapca.verts - th->forward(torch::zeros({3, 2}), th2, transl).verts)
+                .abs()
+                .max()
+                .item<float>(),
+            1e-7f);
+  EXPECT_THROW(th->forward(torch::zeros({3, 3}), theta, transl), Error);
+  EXPECT_THROW(th->forward(torch::zeros({3, 2}), theta.view({3, 48}), transl), Error);
+}
+
+TEST(TorchHand, GradientsMatchFiniteDifferences) {
+  const HandModel m = test::make_test_hand();
+  TorchHand th(m);
+  th->to(torch::kFloat64);
+  auto opts = torch::TensorOptions().dtype(torch::kFloat64);
+  auto betas = (0.5 * torch::randn({2, 2}, opts)).requires_grad_();
+  auto theta = (0.5 * torch::randn({2, 16, 3}, opts));
+  theta.index_put_({1, 3}, 0.0);  // a joint at exactly zero rotation: the Taylor branch
+  theta.requires_grad_();
+  auto transl = (0.1 * torch::randn({2, 3}, opts)).requires_grad_();
+  const auto wv = torch::randn({2, m.num_verts(), 3}, opts);
+  const auto wj = torch::randn({2, 21, 3}, opts);
+  auto f = [&](const torch::Tensor& b, const torch::Tensor& t, const torch::Tensor& tr) {
+    const auto o = th->forward(b, t, tr);
+    return (o.verts * wv).sum() + (o.joints * wj).sum() + o.transforms.sum();
+  };
+  f(betas, theta, transl).backward();
+  const double h = 1e-6;
+  torch::NoGradGuard no_grad;
+  auto check = [&](torch::Tensor x, const torch::Tensor& grad, const char* name) {
+    auto flat = x.view(-1);
+    auto gflat = grad.reshape(-1);
+    for (int64_t i = 0; i < flat.numel(); ++i) {
+      const double x0 = flat[i].item<double>();
+      flat[i] = x0 + h;
+      const double fp = f(betas, theta, transl).item<double>();
+      flat[i] = x0 - h;
+      const double fm = f(betas, theta, transl).item<double>();
+      flat[i] = x0;
+      const double fd = (fp - fm) / (2 * h);
+      EXPECT_NEAR(gflat[i].item<double>(), fd, 1e-5 * std::max(1.0, std::abs(fd)))
+          << name << "[" << i << "]";
+    }
+  };
+  check(betas, betas.grad(), "betas");
+  check(theta, theta.grad(), "theta");
+  check(transl, transl.grad(), "transl");
+}
+
+TEST(OpenHand, PosingKeyTests) {
+  const HandModel* open = test::open_right_hand();
+  if (!open) GTEST_SKIP() << "assets/hands/open_right.npz not generated yet";
+  check_zero_pose(*open);
+  check_rigid_global(*open);
+  check_eigen_equals_torch(*open, 3);
+  check_eigen_equals_torch(open->mirrored(), 2);
+}
+
+}  // namespace
+}  // namespace gears
