@@ -33,6 +33,10 @@ bool machine_is_little_endian() {
 
 const char kMagic[] = "\x93NUMPY";
 
+// zlib level 1: float arrays hardly compress better at higher levels, and saving is several
+// times faster (dataset generation writes many files).
+constexpr zip_uint32_t kDeflateLevel = 1;
+
 // A well-formed array that gears refuses (dtype, byte order, memory order). Npz::load keeps
 // the other keys readable and throws this message only when the key is used.
 class Unsupported : public Error {
@@ -669,9 +673,9 @@ void Npz::save(const std::string& path, bool compress) const {
           GEARS_FAIL(path, ": cannot add key '", key, "' (", zip_strerror(za), ")");
         }
         const auto uidx = static_cast<zip_uint64_t>(idx);
-        GEARS_CHECK(
-            zip_set_file_compression(za, uidx, compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0) == 0,
-            path, ": ", zip_strerror(za));
+        GEARS_CHECK(zip_set_file_compression(za, uidx, compress ? ZIP_CM_DEFLATE : ZIP_CM_STORE,
+                                             kDeflateLevel) == 0,
+                    path, ": ", zip_strerror(za));
         // A fixed time stamp makes equal content give equal bytes (reproducible datasets).
         zip_file_set_mtime(za, uidx, 315662400 /* 1980-01-02 */, 0);
       }
