@@ -823,6 +823,20 @@ Eigen::VectorXi Npz::ivector(const std::string& key, int64_t size) const {
   return v;
 }
 
+MatrixXiR Npz::imatrix(const std::string& key, int64_t rows, int64_t cols) const {
+  const NpyArray& a = array(key);
+  GEARS_CHECK(a.ndim() >= 2, where(key), " has shape ", shape_str(a.shape), ", expected a matrix ",
+              shape_str({rows, cols}));
+  const int64_t r = a.shape[0];
+  int64_t rest = 1;
+  for (int i = 1; i < a.ndim(); ++i) rest *= a.shape[i];
+  GEARS_CHECK((rows < 0 || rows == r) && (cols < 0 || cols == rest), where(key), " has shape ",
+              shape_str(a.shape), ", expected ", shape_str({rows, cols}));
+  MatrixXiR m(r, rest);
+  to_int32(a, m.data(), where(key));
+  return m;
+}
+
 Faces Npz::faces(const std::string& key) const {
   check_shape(key, {-1, 3});
   const NpyArray& a = array(key);

@@ -69,6 +69,9 @@ TEST(Npz, LoadsWhatNumpyWrites) {
     const MatrixXfR k = z.matrix("i64", 2, 16);
     EXPECT_FLOAT_EQ(k(1, 15), 30.0f);
     EXPECT_EQ(z.array("i64").dtype, DType::kInt64);
+    const MatrixXiR ki = z.imatrix("i64", 2, 16);
+    EXPECT_EQ(ki(0, 0), -1);
+    EXPECT_EQ(ki(1, 15), 30);
 
     EXPECT_EQ(z.ivector("u8")(2), 255);
     EXPECT_EQ(z.array("b").dtype, DType::kBool);
@@ -209,6 +212,8 @@ TEST(Npz, TypedGettersCheckShapeAndDtype) {
   expect_error([&] { r.vector("m"); }, {path, "'m'", "(2,5)", "(*,)"});
   expect_error([&] { r.ivector("v"); }, {path, "'v'", "float32", "int32"});
   expect_error([&] { r.faces("p"); }, {path, "'p'", "integers"});
+  expect_error([&] { r.imatrix("m"); }, {path, "'m'", "integers"});
+  expect_error([&] { r.imatrix("v"); }, {path, "'v'", "(3,)"});
   expect_error([&] { r.str("t"); }, {path, "'t'", "string"});
   expect_error([&] { r.scalar("s"); }, {path, "'s'", "string array"});
   expect_error([&] { r.scalar("v"); }, {path, "'v'", "(3,)", "single number"});

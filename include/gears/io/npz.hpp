@@ -11,6 +11,9 @@
 
 namespace gears {
 
+/// Row-major dynamic int32 matrix (e.g. MANO's kintree_table).
+using MatrixXiR = Eigen::Matrix<int32_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
 /// Element types gears reads and writes (numpy descr in brackets).
 enum class DType {
   kFloat32,  ///< '<f4'
@@ -110,6 +113,8 @@ class Npz {
   Eigen::VectorXf vector(const std::string& key, int64_t size = -1) const;
   /// #N int vector from a 1-D integer or bool array (floats are refused).
   Eigen::VectorXi ivector(const std::string& key, int64_t size = -1) const;
+  /// A 2-D integer or bool array (N-D flattened like matrix()); values must fit int32.
+  MatrixXiR imatrix(const std::string& key, int64_t rows = -1, int64_t cols = -1) const;
   /// #F by 3 triangle indices from a 2-D (F,3) integer array (values must fit int32).
   Faces faces(const std::string& key) const;
   /// The string of a 0-d (or one-element) unicode array, UTF-8.
