@@ -1,0 +1,70 @@
+/// @file
+/// @brief Shared fixtures of the sequence and dataset tests: a closed hand, a box object and
+/// a hand-made grasp of it (until synthesised grasps are used).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
+#include "gears/data/static_grasp.hpp"
+#include "gears/geometry/primitives.hpp"
+#include "gears/hand/hand_model.hpp"
+#include "gears/hand/open_hand.hpp"
+#include "gears/hand/pose_hand.hpp"
+
+namespace gears::test {
+
+/// The shipped open right hand when generated, else the generator's output (cached).
+inline const HandModel& closed_right_hand() {
+  static const HandModel hand = [] {
+    const std::string p = std::string(GEARS_SOURCE_DIR) + "/assets/hands/open_right.npz";
+    if (std::filesystem::exists(p)) return HandModel::load(p);
+    return make_open_hand();
+  }();
+  return hand;
+}
+
+/// A box of the given extents resting on z = 0, centred in x and y.
+inline TriangleMesh resting_box(const Vec3& extents) {
+  TriangleMesh m = box(extents);
+  m.vertices.col(2).array() += extents.z() / 2;
+  return m;
+}
+
+/// A hand over the top face of `object` (palm down), its lowest vertex `gap` above the top and
+/// its vertex centroid over the object's centre; pose = the model's mean pose flexed a little.
+inline StaticGrasp grasp_from_above(const HandModel& model, const TriangleMesh& object, float gap,
+                                    const Vec3& orient = Vec3(M_PI / 2, 0, 0)) {
+  StaticGrasp g;
+  g.object = "box";
+  g.side = model.side;
+  g.betas = Eigen::VectorXf::Zero(model.num_betas());
+  g.orient = orient;
+  g.pose = Eigen::VectorXf::Zero(45);
+  for (int k = 0; k < 12; ++k) g.pose[3 * k + 2] = 0.2f;
+  HandPose p;
+  p.betas = g.betas;
+  p.theta.row(0) = g.orient.transpose();
+  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = g.pose.segment<3>(3 * k).transpose();
+  const Points v = pose_hand(model, p).verts;
+  const Eigen::AlignedBox3f ob = object.bounding_box();
+  const Vec3 c = v.colwise().mean().transpose();
+  g.transl = Vec3(ob.center().x() - c.x(), ob.center().y() - c.y(),
+                  ob.max().z() + gap - v.col(2).minCoeff());
+  return g;
+}
+
+/// Posed vertices of grasp-like parameters.
+inline PosedHand pose_params(const HandModel& model, const Eigen::VectorXf& betas,
+                             const Vec3& orient, const Eigen::VectorXf& pose, const Vec3& transl) {
+  HandPose p;
+  p.betas = betas;
+  p.theta.row(0) = orient.transpose();
+  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = pose.segment<3>(3 * k).transpose();
+  p.transl = transl;
+  return pose_hand(model, p);
+}
+
+}  // namespace gears::test
