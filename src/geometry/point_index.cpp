@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <nanoflann.hpp>
 #include <utility>
@@ -31,20 +32,29 @@ struct PointsAdaptor {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointsAdaptor>,
                                                  PointsAdaptor, 3, uint32_t>;
 
-/// Keeps the (at most) capacity smallest (distance², index) pairs with distance² ≤ bound, in
-/// sorted order. Neither of nanoflann's result sets does both: KNNResultSet has no radius and
-/// RadiusResultSet no cap (and sorts all hits). Ordering by (distance², index) makes the result
-/// unique even with ties, so it equals a brute-force sort.
+/// Keeps the (at most) capacity smallest (distance², index) pairs with distance² ≤ bound.
+/// Neither of nanoflann's result sets does both: KNNResultSet has no radius and RadiusResultSet
+/// no cap. Ordering by (distance², index) makes the result unique even with ties, so it equals
+/// a brute-force sort. Candidates are appended unsorted; when twice the capacity has piled up,
+/// nth_element keeps the best `capacity` and the bound tightens to the worst of them, so the
+/// cost is amortised O(1) per candidate plus one O(m log m) sort of the survivors at the end
+/// (a sorted insertion would cost O(K) per candidate: 300 for the joint-local sensor).
+/// A pair is packed into one 64-bit key, distance bits high and index low: the bit patterns of
+/// non-negative floats order like the floats, so one integer comparison orders pairs (the
+/// sort is a third of a ball query's time; this halves it).
 class CappedResultSet {
  public:
   using DistanceType = float;
   using IndexType = uint32_t;
+  static constexpr size_t kNoCap = std::numeric_limits<size_t>::max();
 
   /// capacity must be at least 1 (the caller answers capacity 0 without searching).
-  CappedResultSet(float bound, size_t capacity) : m_bound(bound), m_capacity(capacity) {
-    if (capacity != kNoCap) m_items.reserve(std::min<size_t>(capacity, 1024));
+  CappedResultSet(float bound, size_t capacity)
+      : m_bound(key(bound, std::numeric_limits<uint32_t>::max())),
+        m_bound_dist(bound),
+        m_capacity(capacity) {
+    if (capacity != kNoCap) m_items.reserve(std::min<size_t>(2 * capacity + 32, 4096));
   }
-  static constexpr size_t kNoCap = std::numeric_limits<size_t>::max();
 
   size_t size() const { return m_items.size(); }
   bool full() const { return m_items.size() >= m_capacity; }
@@ -53,34 +63,54 @@ class CappedResultSet {
   /// inclusive bound: a point exactly on the sphere, or tied with the current worst, still
   /// reaches addPoint, which decides with the index as tie-break.
   float worstDist() const {
-    const float b = full() ? m_items.back().first : m_bound;
-    return std::nextafter(b, std::numeric_limits<float>::infinity());
+    return std::nextafter(m_bound_dist, std::numeric_limits<float>::infinity());
   }
 
   bool addPoint(float dist, uint32_t index) {
-    if (!(dist <= m_bound)) return true;
-    const std::pair<float, uint32_t> item(dist, index);
-    if (m_capacity == kNoCap) {
-      m_items.push_back(item);  // sorted once at the end
-      return true;
-    }
-    if (full()) {
-      if (!(item < m_items.back())) return true;
-      m_items.pop_back();
-    }
-    m_items.insert(std::upper_bound(m_items.begin(), m_items.end(), item), item);
+    const uint64_t k = key(dist, index);
+    if (k > m_bound) return true;
+    m_items.push_back(k);
+    if (m_capacity != kNoCap && m_items.size() >= 2 * m_capacity + 32) shrink();
     return true;
   }
 
+  /// Sorts the survivors and drops all but the best `capacity`.
   void finish() {
-    if (m_capacity == kNoCap) std::sort(m_items.begin(), m_items.end());
+    if (m_items.size() > m_capacity) {
+      std::nth_element(m_items.begin(), m_items.begin() + static_cast<long>(m_capacity - 1),
+                       m_items.end());
+      m_items.resize(m_capacity);
+    }
+    std::sort(m_items.begin(), m_items.end());
   }
-  const std::vector<std::pair<float, uint32_t>>& items() const { return m_items; }
+  size_t count() const { return m_items.size(); }
+  float dist(size_t j) const { return unpack_dist(m_items[j]); }
+  uint32_t index(size_t j) const { return static_cast<uint32_t>(m_items[j]); }
 
  private:
-  float m_bound;
+  static uint64_t key(float d, uint32_t i) {
+    uint32_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    return (static_cast<uint64_t>(bits) << 32) | i;
+  }
+  static float unpack_dist(uint64_t k) {
+    const uint32_t bits = static_cast<uint32_t>(k >> 32);
+    float d;
+    std::memcpy(&d, &bits, sizeof d);
+    return d;
+  }
+  void shrink() {
+    const auto kth = m_items.begin() + static_cast<long>(m_capacity - 1);
+    std::nth_element(m_items.begin(), kth, m_items.end());
+    m_bound = *kth;  // nothing worse than the current k-th best can make it any more
+    m_bound_dist = unpack_dist(m_bound);
+    m_items.resize(m_capacity);
+  }
+
+  uint64_t m_bound;  // inclusive: a candidate qualifies when key(dist, index) <= m_bound
+  float m_bound_dist;
   size_t m_capacity;
-  std::vector<std::pair<float, uint32_t>> m_items;
+  std::vector<uint64_t> m_items;
 };
 
 }  // namespace
@@ -124,11 +154,11 @@ namespace {
 
 Neighbours to_neighbours(const CappedResultSet& rs) {
   Neighbours n;
-  n.indices.reserve(rs.size());
-  n.sq_distances.reserve(rs.size());
-  for (const auto& [d, i] : rs.items()) {
-    n.indices.push_back(static_cast<int>(i));
-    n.sq_distances.push_back(d);
+  n.indices.resize(rs.count());
+  n.sq_distances.resize(rs.count());
+  for (size_t j = 0; j < rs.count(); ++j) {
+    n.indices[j] = static_cast<int>(rs.index(j));
+    n.sq_distances[j] = rs.dist(j);
   }
   return n;
 }
@@ -142,11 +172,10 @@ NeighbourTable make_table(Eigen::Index q, int k) {
 }
 
 void fill_row(NeighbourTable& t, Eigen::Index row, const CappedResultSet& rs) {
-  const auto& items = rs.items();
-  t.counts[row] = static_cast<int>(items.size());
-  for (size_t j = 0; j < items.size(); ++j) {
-    t.indices(row, static_cast<Eigen::Index>(j)) = static_cast<int>(items[j].second);
-    t.sq_distances(row, static_cast<Eigen::Index>(j)) = items[j].first;
+  t.counts[row] = static_cast<int>(rs.count());
+  for (size_t j = 0; j < rs.count(); ++j) {
+    t.indices(row, static_cast<Eigen::Index>(j)) = static_cast<int>(rs.index(j));
+    t.sq_distances(row, static_cast<Eigen::Index>(j)) = rs.dist(j);
   }
 }
 
