@@ -1,0 +1,39 @@
+/// @file
+/// @brief Analytic inverse kinematics from 21 joint positions (paper Eq. 3–4), one frame.
+#pragma once
+
+#include <array>
+
+#include "gears/core/types.hpp"
+#include "gears/hand/pose_hand.hpp"
+
+namespace gears {
+
+/// The wrist-to-knuckle bones whose Kabsch fit gives the global rotation.
+constexpr std::array<int, kNumFingers> kKnuckleJoints = {1, 4, 7, 10, 13};
+
+/// Result of the analytic IK of one frame.
+struct IkResult {
+  /// Row 0: the global rotation (Kabsch over the 5 wrist→knuckle bones); rows 1–15: local
+  /// rotations R_{k,pa(k)} in MANO order, each the minimal (zero-twist) rotation taking the
+  /// template bone of joint k onto the target bone in the parent's frame (Eq. 3).
+  std::array<Mat3, kNumSkinJoints> rotations;
+  /// Template frames T_k (Eq. 4), 4×4 template → world, for all 21 joints: rotation = the
+  /// product of the rotations along the chain, translation = the input joint position. A
+  /// tip's frame is its parent's rotation at the tip position.
+  std::array<Mat4, kNumJoints> frames;
+  /// The rotations as axis-angle (16 by 3, the HandPose::theta layout).
+  HandTheta theta() const;
+};
+
+/// Solves the IK of one frame. `joints`: 21 by 3 target joints (DESIGN §3 order); `rest`:
+/// 21 by 3 rest skeleton of the same hand (rest_skeleton(model, betas)). `frame` only names
+/// the frame in error messages. Throws gears::Error naming the joint and frame for a
+/// non-finite joint, a bone shorter than 1e-6 m (in either skeleton), or collinear palm bones.
+IkResult solve_ik(const Points& joints, const Points& rest, int frame = 0);
+
+/// Translation that places the IK pose's wrist on the target wrist: with theta from
+/// solve_ik and the same β, pose_hand(...).joints.row(0) == joints.row(0).
+Vec3 ik_translation(const Points& joints, const Points& rest);
+
+}  // namespace gears

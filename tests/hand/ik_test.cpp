@@ -1,0 +1,179 @@
+/// @file
+/// @brief Analytic IK: FK(IK(FK(θ))) round trip, template frames, Eigen = LibTorch, errors.
+#include "gears/hand/ik.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
+#include "gears/hand/torch_ik.hpp"
+#include "test_hand.hpp"
+
+namespace gears {
+namespace {
+
+/// A random pose whose local rotations have no twist about their template bones (axis ⟂ the
+/// bone): exactly what the IK can recover.
+HandPose twist_free_pose(const HandModel& m, std::mt19937& rng) {
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  std::uniform_real_distribution<float> u(-1.2f, 1.2f);
+  HandPose p;
+  p.betas = Eigen::VectorXf::Zero(m.num_betas());
+  for (int s = 0; s < std::min(2, m.num_betas()); ++s) p.betas[s] = n(rng);
+  p.theta.row(0) = Vec3(n(rng), n(rng), n(rng)).transpose();
+  const Points rest = rest_skeleton(m, p.betas);
+  for (const auto& chain : kFingerChains) {
+    for (int i = 1; i <= 3; ++i) {
+      const Vec3 bone = (rest.row(chain[i + 1]) - rest.row(chain[i])).transpose().normalized();
+      Vec3 axis = bone.cross(Vec3(n(rng), n(rng), n(rng))).normalized();
+      p.theta.row(chain[i]) = (u(rng) * axis).transpose();
+    }
+  }
+  p.transl = Vec3(n(rng), n(rng), n(rng)) * 0.2f;
+  return p;
+}
+
+void check_round_trip(const HandModel& m, int trials, float tol) {
+  std::mt19937 rng(21);
+  for (int t = 0; t < trials; ++t) {
+    const HandPose p = twist_free_pose(m, rng);
+    const PosedHand h = pose_hand(m, p);
+    const Points rest = rest_skeleton(m, p.betas);
+    const IkResult ik = solve_ik(h.joints, rest, t);
+    HandPose q;
+    q.betas = p.betas;
+    q.theta = ik.theta();
+    q.transl = ik_translation(h.joints, rest);
+    const PosedHand h2 = pose_hand(m, q);
+    for (int j = 0; j < kNumJoints; ++j)
+      EXPECT_LT((h2.joints.row(j) - h.joints.row(j)).norm(), tol)
+          << "trial " << t << " joint " << j;
+    for (int k = 0; k < kNumSkinJoints; ++k) {
+      const Mat3 R = axis_angle_to_matrix(p.theta.row(k).transpose().cast<double>()).cast<float>();
+      EXPECT_LT((ik.rotations[k] - R).cwiseAbs().maxCoeff(), 1e-4f) << "rotation " << k;
+      EXPECT_LT((ik.frames[k] - h.transforms[k]).cwiseAbs().maxCoeff(), tol) << "frame " << k;
+    }
+    for (int i = 0; i < kNumFingers; ++i) {
+      const int tip = kTipJoints[i];
+      const Mat4& F = ik.frames[tip];
+      const Mat3 Rp = ik.frames[kJointParents[tip]].topLeftCorner<3, 3>();
+      EXPECT_LT((F.topLeftCorner<3, 3>() - Rp).cwiseAbs().maxCoeff(), 1e-6f);
+      EXPECT_LT((F.topRightCorner<3, 1>() - h.joints.row(tip).transpose()).norm(), 1e-6f);
+    }
+  }
+}
+
+TEST(Ik, RoundTripTwistFree) {
+  check_round_trip(test::make_test_hand(), 20, 1e-4f);
+}
+
+TEST(Ik, RoundTripLeftHand) {
+  check_round_trip(test::make_test_hand().mirrored(), 5, 1e-4f);
+}
+
+TEST(Ik, FramesPutTemplateBonesOnTargets) {
+  // Eq. 3 for arbitrary (noisy, twisted) input: every finger bone's template direction,
+  // rotated by its joint's frame, points along the target bone.
+  const HandModel m = test::make_test_hand();
+  std::mt19937 rng(4);
+  std::normal_distribution<float> n(0.0f, 0.004f);
+  HandPose p;
+  p.theta.setRandom();
+  Points j = pose_hand(m, p).joints;
+  for (int i = 0; i < j.size(); ++i) j.data()[i] += n(rng);
+  const Points rest = rest_skeleton(m, Eigen::VectorXf());
+  const IkResult ik = solve_ik(j, rest);
+  for (const auto& chain : kFingerChains) {
+    for (int i = 1; i <= 3; ++i) {
+      const int k = chain[i], c = chain[i + 1];
+      const Vec3 bar = (rest.row(c) - rest.row(k)).transpose().normalized();
+      const Vec3 tgt = (j.row(c) - j.row(k)).transpose().normalized();
+      EXPECT_GT((ik.frames[k].topLeftCorner<3, 3>() * bar).dot(tgt), 1.0f - 1e-5f);
+    }
+  }
+  for (int k = 0; k < kNumJoints; ++k) {
+    EXPECT_TRUE(is_rotation(ik.frames[k].topLeftCorner<3, 3>().cast<double>(), 1e-5));
+    EXPECT_LT((ik.frames[k].topRightCorner<3, 1>() - j.row(k).transpose()).norm(), 1e-7f);
+  }
+}
+
+torch::Tensor tensor_of(const Points& p) {
+  return torch::from_blob(const_cast<float*>(p.data()), {p.rows(), 3}, torch::kFloat32).clone();
+}
+
+TEST(Ik, BatchedEqualsEigen) {
+  const HandModel m = test::make_test_hand();
+  std::mt19937 rng(9);
+  std::normal_distribution<float> n(0.0f, 0.003f);
+  const Points rest = rest_skeleton(m, Eigen::VectorXf());
+  const int B = 12;
+  auto joints = torch::zeros({B, 21, 3});
+  std::vector<IkResult> ref;
+  for (int b = 0; b < B; ++b) {
+    HandPose p = twist_free_pose(m, rng);
+    p.betas.setZero();
+    Points j = pose_hand(m, p).joints;
+    if (b % 2)
+      for (int i = 0; i < j.size(); ++i) j.data()[i] += n(rng);  // twisted / inconsistent
+    if (b == 5) j.row(3) = j.row(2) - (j.row(17) - j.row(3));    // a fully bent-back joint
+    joints[b] = tensor_of(j);
+    ref.push_back(solve_ik(j, rest, b));
+  }
+  const TorchIkResult out = solve_ik_batched(joints, tensor_of(rest));
+  ASSERT_EQ(out.rotations.sizes(), (std::vector<int64_t>{B, 16, 3, 3}));
+  ASSERT_EQ(out.frames.sizes(), (std::vector<int64_t>{B, 21, 4, 4}));
+  for (int b = 0; b < B; ++b) {
+    for (int k = 0; k < kNumSkinJoints; ++k) {
+      Mat3 R = ref[b].rotations[k];
+      const auto r = torch::from_blob(R.data(), {3, 3}).t();
+      EXPECT_LT((out.rotations[b][k] - r).abs().max().item<float>(), 2e-5f) << b << " " << k;
+    }
+    for (int k = 0; k < kNumJoints; ++k) {
+      Mat4 F = ref[b].frames[k];
+      const auto f = torch::from_blob(F.data(), {4, 4}).t();
+      EXPECT_LT((out.frames[b][k] - f).abs().max().item<float>(), 2e-5f) << b << " " << k;
+    }
+  }
+  // Double precision works too.
+  const auto out64 = solve_ik_batched(joints.to(torch::kFloat64), tensor_of(rest));
+  EXPECT_EQ(out64.frames.scalar_type(), torch::kFloat64);
+  EXPECT_LT((out64.frames.to(torch::kFloat32) - out.frames).abs().max().item<float>(), 2e-5f);
+}
+
+void expect_error(const std::function<void()>& f, const std::vector<std::string>& parts) {
+  try {
+    f();
+    FAIL() << "expected gears::Error";
+  } catch (const Error& e) {
+    for (const auto& s : parts)
+      EXPECT_NE(std::string(e.what()).find(s), std::string::npos) << e.what();
+  }
+}
+
+TEST(Ik, DegenerateInputNamesJointAndFrame) {
+  const HandModel m = test::make_test_hand();
+  const Points rest = rest_skeleton(m, Eigen::VectorXf());
+  Points j = pose_hand(m, HandPose()).joints;
+  Points nan = j;
+  nan(7, 1) = std::nanf("");
+  expect_error([&] { solve_ik(nan, rest, 42); }, {"joint 7", "frame 42"});
+  Points zero = j;
+  zero.row(5) = zero.row(4);
+  expect_error([&] { solve_ik(zero, rest, 3); }, {"joint 5", "frame 3", "zero length"});
+
+  auto batch = torch::stack({tensor_of(j), tensor_of(j), tensor_of(nan)});
+  expect_error([&] { solve_ik_batched(batch, tensor_of(rest)); }, {"joint 7", "frame 2"});
+  batch = torch::stack({tensor_of(j), tensor_of(zero)});
+  expect_error([&] { solve_ik_batched(batch, tensor_of(rest)); }, {"joint 5", "frame 1"});
+}
+
+TEST(OpenHand, IkRoundTrip) {
+  const HandModel* open = test::open_right_hand();
+  if (!open) GTEST_SKIP() << "assets/hands/open_right.npz not generated yet";
+  check_round_trip(*open, 10, 1e-4f);
+}
+
+}  // namespace
+}  // namespace gears
