@@ -1,0 +1,65 @@
+/// @file
+/// @brief The bridge from the sensors to the network tensors: per-window inputs that do not
+/// depend on the network (cube sensor, trajectory, ground truth), and the joint-local sensing
+/// that runs between the network's two halves (IK → T_k → local points, paper §3.2).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "gears/core/trajectory.hpp"
+#include "gears/nn/gears_model.hpp"
+#include "gears/sensors/object_surface.hpp"
+
+namespace gears {
+
+/// The surfaces one object needs: dense samples for the cube crop, fewer for the ball query.
+struct ObjectSurfaces {
+  std::shared_ptr<const ObjectSurface> cube;
+  std::shared_ptr<const ObjectSurface> local;
+};
+
+/// Samples both surfaces of a mesh with the configured counts (seeded).
+ObjectSurfaces make_object_surfaces(const TriangleMesh& mesh, const ModelConfig& config,
+                                    uint64_t seed);
+
+/// Inputs of T consecutive frames of one sequence, in the wrist frame of each frame.
+struct WindowInputs {
+  torch::Tensor cube;                           ///< [T,N,6] cube sensor points (Eq. 1)
+  torch::Tensor trajectory;                     ///< [T,F] trajectory features
+  torch::Tensor cube_empty;                     ///< [T] bool: the crop was empty (inputs are zeros)
+  std::vector<RigidTransform> object_in_wrist;  ///< T object poses in each frame's wrist frame
+  std::vector<RigidTransform> wrist;            ///< T wrist poses (world), to go back to world
+  ObjectSurfaces surfaces;
+};
+
+/// Reads the cube sensor and the trajectory features for frames [start, start + T) (clamped
+/// to the sequence: frames past the end repeat the last one, so any length can be windowed).
+/// Seeds of the cube draws derive from `seed` and the frame index.
+WindowInputs prepare_window(const Trajectory& wrist, const Trajectory& object,
+                            const ObjectSurfaces& surfaces, int start, int T,
+                            const ModelConfig& config, uint64_t seed);
+
+/// Joints [T,21,3] in each frame's wrist frame from world joints (#T by 63).
+torch::Tensor joints_to_wrist_frame(const MatrixXfR& world_joints,
+                                    const std::vector<RigidTransform>& wrist);
+/// World joints (#T by 63) from joints [T,21,3] in each frame's wrist frame.
+MatrixXfR joints_to_world(const torch::Tensor& wrist_joints,
+                          const std::vector<RigidTransform>& wrist);
+
+/// Stacks windows' cube and trajectory tensors into [B,T,...] batches.
+torch::Tensor stack_cube(const std::vector<const WindowInputs*>& windows);
+torch::Tensor stack_trajectory(const std::vector<const WindowInputs*>& windows);
+
+/// IK of the (detached) joints [B,T,21,3] against the rest skeleton [21,3] gives each joint's
+/// template frame T_k (Eq. 3–4); the joint-local sensor reads the window's object around
+/// each joint in T_k (Eq. 5–6). Origins are the wrist (zero), so the joint embedding sees
+/// R_kᵀ j_k (Eq. 7).
+LocalSensing sense_locally(const torch::Tensor& joints,
+                           const std::vector<const WindowInputs*>& windows,
+                           const torch::Tensor& rest_skeleton, const ModelConfig& config);
+
+}  // namespace gears

@@ -1,0 +1,286 @@
+/// @file
+/// @brief The GEARS training loop.
+#include "gears/train/trainer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <future>
+#include <random>
+#include <thread>
+
+#include "gears/core/error.hpp"
+#include "gears/core/log.hpp"
+#include "gears/core/progress.hpp"
+#include "gears/io/atomic_file.hpp"
+#include "gears/nn/checkpoint.hpp"
+#include "gears/train/schedule.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gears {
+
+struct Trainer::Batch {
+  std::vector<WindowInputs> inputs;
+  torch::Tensor cube, trajectory, gt;  // [B,T,N,6], [B,T,F], [B,T,21,3]
+  std::vector<const WindowInputs*> pointers() const {
+    std::vector<const WindowInputs*> p;
+    for (const WindowInputs& w : inputs) p.push_back(&w);
+    return p;
+  }
+};
+
+namespace {
+
+/// Mean joint distance (m) over all joints of [B,T,21,3] tensors.
+double mean_joint_error(const torch::Tensor& a, const torch::Tensor& b) {
+  return (a.detach() - b).norm(2, -1).mean().item<double>();
+}
+
+/// A deterministic shuffle (our own Fisher–Yates: std::shuffle's algorithm is unspecified).
+void shuffle(std::vector<WindowRef>& v, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  for (size_t i = v.size(); i > 1; --i) std::swap(v[i - 1], v[rng() % i]);
+}
+
+}  // namespace
+
+Trainer::Trainer(const ModelConfig& config, TrainingSet train, TrainingSet val,
+                 const torch::Tensor& rest_skeleton, TrainOptions options)
+    : m_config(config),
+      m_train(std::move(train)),
+      m_val(std::move(val)),
+      m_rest_skeleton(rest_skeleton.to(torch::kCPU, torch::kFloat)),
+      m_options(std::move(options)) {
+  GEARS_CHECK(!m_options.run_dir.empty(), "training needs a run folder (-o RUN_DIR)");
+  GEARS_CHECK(m_rest_skeleton.sizes() == torch::IntArrayRef({21, 3}),
+              "rest skeleton must be [21,3]");
+  m_train.make_windows(m_config.train.window, m_config.train.stride);
+  m_val.make_windows(m_config.train.window, m_config.train.window);
+  GEARS_CHECK(!m_train.windows.empty(), "no training windows: the training split is empty");
+  torch::set_num_threads(m_options.threads > 0
+                             ? m_options.threads
+                             : static_cast<int>(std::thread::hardware_concurrency()));
+  fs::create_directories(m_options.run_dir);
+  m_dist = std::make_unique<Distributed>(m_options.distributed);
+
+  torch::manual_seed(m_config.train.seed);
+  m_model = GearsModel(m_config);
+  m_model->to(parse_device(m_config.device));
+  m_optimizer = std::make_unique<torch::optim::Adam>(
+      m_model->parameters(),
+      torch::optim::AdamOptions(m_config.train.lr).weight_decay(m_config.train.weight_decay));
+  m_dist->broadcast_parameters(m_model->parameters());
+  if (m_options.resume) load_state();
+}
+
+Trainer::~Trainer() = default;
+
+Trainer::Batch Trainer::make_batch(const TrainingSet& set, const std::vector<WindowRef>& refs,
+                                   uint64_t seed) const {
+  const int T = m_config.train.window;
+  Batch batch;
+  batch.inputs.reserve(refs.size());
+  std::vector<torch::Tensor> gts;
+  for (size_t i = 0; i < refs.size(); ++i) {
+    const TrainingSequence& s = set.sequences[refs[i].first];
+    const int start = refs[i].second;
+    batch.inputs.push_back(prepare_window(s.wrist, s.object_trajectory, set.surfaces.at(s.object),
+                                          start, T, m_config, seed + i));
+    MatrixXfR rows(T, s.joints.cols());
+    for (int t = 0; t < T; ++t) rows.row(t) = s.joints.row(std::min(start + t, s.num_frames() - 1));
+    gts.push_back(joints_to_wrist_frame(rows, batch.inputs.back().wrist));
+  }
+  const torch::Device device = parse_device(m_config.device);
+  const auto ptrs = batch.pointers();
+  batch.cube = stack_cube(ptrs).to(device);
+  batch.trajectory = stack_trajectory(ptrs).to(device);
+  batch.gt = torch::stack(gts).to(device);
+  return batch;
+}
+
+EpochRecord Trainer::train_epoch(int epoch) {
+  const auto t0 = std::chrono::steady_clock::now();
+  m_model->train();
+  torch::manual_seed(m_config.train.seed * 1000 +
+                     static_cast<uint64_t>(epoch));  // dropout, per epoch
+  std::vector<WindowRef> order = m_train.windows;
+  shuffle(order, m_config.train.seed * 7919 + static_cast<uint64_t>(epoch));
+
+  const int B = m_config.train.batch, W = m_dist->world_size(), r = m_dist->rank();
+  int n_batches = static_cast<int>((order.size() + B - 1) / B);
+  if (m_options.max_batches >= 0) n_batches = std::min(n_batches, m_options.max_batches);
+  // This rank's slice of global batch b.
+  auto refs_of = [&](int b) {
+    const int begin = b * B, end = std::min<int>(begin + B, static_cast<int>(order.size()));
+    const int n = end - begin, lo = begin + n * r / W, hi = begin + n * (r + 1) / W;
+    return std::vector<WindowRef>(order.begin() + lo, order.begin() + hi);
+  };
+  auto seed_of = [&](int b) {
+    return (m_config.train.seed + 1) * 1000003ULL + epoch * 10007ULL + b * 101ULL;
+  };
+
+  EpochRecord rec;
+  rec.epoch = epoch;
+  double loss_sum = 0, init_sum = 0, refined_sum = 0;
+  long long windows = 0;
+  ProgressBar bar(n_batches, "epoch " + std::to_string(epoch), "batch");
+  // Sensors of the next batch run in the background while the network trains on this one.
+  std::future<Batch> next =
+      std::async(std::launch::async, [&] { return make_batch(m_train, refs_of(0), seed_of(0)); });
+  for (int b = 0; b < n_batches; ++b) {
+    Batch batch = next.get();
+    if (b + 1 < n_batches) {
+      next = std::async(std::launch::async,
+                        [&, b] { return make_batch(m_train, refs_of(b + 1), seed_of(b + 1)); });
+    }
+    const double lr =
+        cosine_warm_restart_lr(epoch + static_cast<double>(b) / n_batches, m_config.train.lr,
+                               m_config.train.lr_min, m_config.train.t0_epochs);
+    for (auto& group : m_optimizer->param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+
+    GearsOutput out;
+    out.init = m_model->init_forward(batch.cube, batch.trajectory);
+    out.refined = m_model->refine_forward(
+        sense_locally(out.init.detach(), batch.pointers(), m_rest_skeleton, m_config), out.init);
+    const GearsLoss loss = m_model->loss(out, batch.gt);
+    m_optimizer->zero_grad();
+    loss.total.backward();
+    m_dist->average_gradients(m_model->parameters());
+    m_optimizer->step();
+    ++m_step;
+
+    const int n = static_cast<int>(batch.inputs.size());
+    const double l = loss.total.item<double>();
+    loss_sum += l * n;
+    init_sum += mean_joint_error(out.init, batch.gt) * n;
+    refined_sum += mean_joint_error(out.refined, batch.gt) * n;
+    windows += n;
+    rec.lr = lr;
+    if (m_options.on_step) m_options.on_step(epoch, m_step, l);
+    char post[96];
+    std::snprintf(post, sizeof post, "loss %.3g  MPJPE %.1f mm", loss_sum / windows,
+                  1e3 * refined_sum / windows);
+    bar.set_postfix(post);
+    bar.tick();
+  }
+  bar.finish();
+  const double all = std::max(1.0, m_dist->sum(static_cast<double>(windows)));
+  rec.train_loss = m_dist->sum(loss_sum) / all;
+  rec.train_init_mpjpe = m_dist->sum(init_sum) / all;
+  rec.train_mpjpe = m_dist->sum(refined_sum) / all;
+  rec.step = m_step;
+  rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rec.windows_per_second = all / std::max(rec.seconds, 1e-9);
+  return rec;
+}
+
+ValidationResult Trainer::validate() {
+  ValidationResult v;
+  if (m_val.windows.empty()) return v;
+  m_model->eval();
+  torch::NoGradGuard no_grad;
+  const int B = m_config.train.batch, W = m_dist->world_size(), r = m_dist->rank();
+  double init_sum = 0, refined_sum = 0;
+  int windows = 0;
+  for (size_t begin = 0; begin < m_val.windows.size(); begin += static_cast<size_t>(B) * W) {
+    std::vector<WindowRef> refs;
+    for (size_t i = begin + r;
+         i < std::min(begin + static_cast<size_t>(B) * W, m_val.windows.size()); i += W)
+      refs.push_back(m_val.windows[i]);
+    if (refs.empty()) continue;
+    Batch batch = make_batch(m_val, refs, 424242 + begin);  // fixed seeds: comparable epochs
+    torch::Tensor joints = m_model->init_forward(batch.cube, batch.trajectory);
+    init_sum += mean_joint_error(joints, batch.gt) * refs.size();
+    for (int it = 0; it < std::max(1, m_config.inference.refine_iterations); ++it)
+      joints = m_model->refine_forward(
+          sense_locally(joints, batch.pointers(), m_rest_skeleton, m_config), joints);
+    refined_sum += mean_joint_error(joints, batch.gt) * refs.size();
+    windows += static_cast<int>(refs.size());
+  }
+  const double all = std::max(1.0, m_dist->sum(windows));
+  v.windows = static_cast<int>(all);
+  v.init_mpjpe = m_dist->sum(init_sum) / all;
+  v.refined_mpjpe = m_dist->sum(refined_sum) / all;
+  return v;
+}
+
+std::vector<EpochRecord> Trainer::run() {
+  const int epochs = m_options.epochs >= 0 ? m_options.epochs : m_config.train.epochs;
+  const fs::path dir(m_options.run_dir);
+  for (int epoch = m_start_epoch; epoch < epochs; ++epoch) {
+    EpochRecord rec = train_epoch(epoch);
+    const ValidationResult v = validate();
+    rec.val_init_mpjpe = v.init_mpjpe;
+    rec.val_mpjpe = v.refined_mpjpe;
+    m_records.push_back(rec);
+    if (m_dist->is_main()) {
+      log_info("epoch " + std::to_string(epoch) + ": loss " + std::to_string(rec.train_loss) +
+               ", val MPJPE " + std::to_string(1e3 * rec.val_mpjpe) + " mm (init " +
+               std::to_string(1e3 * rec.val_init_mpjpe) + " mm), " +
+               std::to_string(static_cast<int>(rec.windows_per_second)) + " windows/s");
+      nlohmann::json meta = {{"epoch", epoch},
+                             {"step", m_step},
+                             {"val_mpjpe_mm", 1e3 * rec.val_mpjpe},
+                             {"val_init_mpjpe_mm", 1e3 * rec.val_init_mpjpe},
+                             {"dataset", m_options.dataset_summary}};
+      save_checkpoint((dir / "last.ckpt").string(), m_model, m_config, meta);
+      const double score = m_val.windows.empty() ? rec.train_mpjpe : rec.val_mpjpe;
+      if (score < m_best_val) {
+        m_best_val = score;
+        save_checkpoint((dir / "best.ckpt").string(), m_model, m_config, meta);
+      }
+      write_training_csv((dir / "log.csv").string(), m_records);
+      write_loss_curve_svg((dir / "loss.svg").string(), m_records);
+      save_state(epoch + 1);
+    }
+    m_dist->barrier();
+  }
+  return m_records;
+}
+
+void Trainer::save_state(int next_epoch) const {
+  torch::serialize::OutputArchive archive;
+  torch::serialize::OutputArchive model_archive, optim_archive;
+  m_model->save(model_archive);
+  m_optimizer->save(optim_archive);
+  archive.write("model", model_archive);
+  archive.write("optimizer", optim_archive);
+  archive.write("next_epoch", torch::tensor(static_cast<int64_t>(next_epoch)));
+  archive.write("step", torch::tensor(static_cast<int64_t>(m_step)));
+  archive.write("best", torch::tensor(m_best_val, torch::kDouble));
+  write_atomic((fs::path(m_options.run_dir) / "state.pt").string(),
+               [&](const std::string& tmp) { archive.save_to(tmp); });
+}
+
+void Trainer::load_state() {
+  const fs::path path = fs::path(m_options.run_dir) / "state.pt";
+  if (!fs::exists(path)) {
+    log_warn("--resume: no " + path.string() + " yet; starting from scratch");
+    return;
+  }
+  torch::serialize::InputArchive archive, model_archive, optim_archive;
+  archive.load_from(path.string());
+  archive.read("model", model_archive);
+  archive.read("optimizer", optim_archive);
+  m_model->load(model_archive);
+  m_optimizer->load(optim_archive);
+  torch::Tensor t;
+  archive.read("next_epoch", t);
+  m_start_epoch = static_cast<int>(t.item<int64_t>());
+  archive.read("step", t);
+  m_step = t.item<int64_t>();
+  archive.read("best", t);
+  m_best_val = t.item<double>();
+  const fs::path csv = fs::path(m_options.run_dir) / "log.csv";
+  if (fs::exists(csv)) {
+    m_records = read_training_csv(csv.string());
+    m_records.resize(std::min<size_t>(m_records.size(), m_start_epoch));
+  }
+  log_info("resuming at epoch " + std::to_string(m_start_epoch) + ", step " +
+           std::to_string(m_step));
+}
+
+}  // namespace gears

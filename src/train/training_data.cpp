@@ -1,0 +1,65 @@
+/// @file
+/// @brief Training sequences and windows.
+#include "gears/train/training_data.hpp"
+
+#include <algorithm>
+
+#include "gears/core/error.hpp"
+#include "gears/data/mirror.hpp"
+
+namespace gears {
+
+namespace {
+/// FNV-1a: a seed from a name that is the same on every platform (std::hash is not).
+uint64_t name_seed(const std::string& s) {
+  uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+}  // namespace
+
+std::vector<int> window_starts(int T, int window, int stride) {
+  GEARS_CHECK(window > 0 && stride > 0, "window (", window, ") and stride (", stride,
+              ") must be positive");
+  std::vector<int> starts;
+  if (T <= window) return {0};
+  for (int s = 0; s + window <= T; s += stride) starts.push_back(s);
+  // The tail: one last window ending at the final frame, so no frame is left out.
+  if (starts.back() + window < T) starts.push_back(T - window);
+  return starts;
+}
+
+void TrainingSet::add(const Sequence& seq_in, const std::string& name, const std::string& object,
+                      const TriangleMesh& mesh_in, const ModelConfig& config) {
+  seq_in.validate(name);
+  GEARS_CHECK(seq_in.has_joints(), name,
+              ": key 'joints' is missing; training needs ground-truth joints");
+  const bool left = seq_in.side == "left";
+  TrainingSequence s;
+  s.name = name;
+  s.object = left ? object + "#mirrored" : object;
+  const Points wrist_pos = left ? mirror_points(seq_in.wrist_pos) : seq_in.wrist_pos;
+  const Points wrist_rot = left ? mirror_axis_angles(seq_in.wrist_orient) : seq_in.wrist_orient;
+  const Points obj_pos = left ? mirror_points(seq_in.obj_transl) : seq_in.obj_transl;
+  const Points obj_rot = left ? mirror_axis_angles(seq_in.obj_orient) : seq_in.obj_orient;
+  s.wrist = Trajectory::from_arrays(wrist_pos, wrist_rot, seq_in.fps);
+  s.object_trajectory = Trajectory::from_arrays(obj_pos, obj_rot, seq_in.fps);
+  s.joints = seq_in.joints;
+  if (left) {
+    for (int k = 0; k < s.joints.cols(); k += 3) s.joints.col(k) *= -1.0f;
+  }
+  if (!surfaces.count(s.object)) {
+    const uint64_t seed = name_seed(s.object);
+    surfaces[s.object] = make_object_surfaces(left ? mirror_mesh(mesh_in) : mesh_in, config, seed);
+  }
+  sequences.push_back(std::move(s));
+}
+
+void TrainingSet::make_windows(int window, int stride) {
+  windows.clear();
+  for (int i = 0; i < static_cast<int>(sequences.size()); ++i)
+    for (int start : window_starts(sequences[i].num_frames(), window, stride))
+      windows.emplace_back(i, start);
+}
+
+}  // namespace gears
