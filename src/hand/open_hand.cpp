@@ -283,7 +283,7 @@ MatrixXfR skinning_weights(const Skeleton& s, const Points& V, const Faces& F,
     W.row(v) /= W.row(v).sum();
   }
   const auto nb = vertex_neighbours(F, n);
-  for (int it = 0; it < 6; ++it) {
+  for (int it = 0; it < 4; ++it) {
     MatrixXfR next = W;
     for (int v = 0; v < n; ++v) {
       Eigen::Matrix<float, 1, kNumSkinJoints> mean =
@@ -384,8 +384,8 @@ Eigen::VectorXd nnls(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
 // J_regressor: per joint, a convex combination of nearby vertices on its two bones, solved
 // so it gives the rest joint and each shape component's joint motion (so regressing any
 // shaped template reproduces the shaped skeleton).
-MatrixXfR joint_regressor(const Points& V, const MatrixXfR& S, const std::vector<int>& primary,
-                          const Skeleton& s0, const std::array<Points, kOpenHandBetas>& dJ) {
+MatrixXfR joint_regressor(const Points& V, const MatrixXfR& S, const Skeleton& s0,
+                          const std::array<Points, kOpenHandBetas>& dJ) {
   const int n = static_cast<int>(V.rows());
   MatrixXfR Jr = MatrixXfR::Zero(kNumSkinJoints, n);
   constexpr int kCandidates = 150;
@@ -534,7 +534,7 @@ HandModel make_open_hand(const OpenHandOptions& options) {
       dJ[k].row(j) = 0.5f * (sp.joints[j] - sm.joints[j]).transpose();
   }
   m.posedirs = MatrixXfR::Zero(3 * n, 9 * (kNumSkinJoints - 1));
-  m.J_regressor = joint_regressor(V, m.shapedirs, primary, s0, dJ);
+  m.J_regressor = joint_regressor(V, m.shapedirs, s0, dJ);
   for (int k = 0; k < kNumSkinJoints; ++k) m.parents[k] = kJointParents[k];
 
   // Tip vertices (thumb, index, middle, ring, pinky): the most distal vertex of each distal
