@@ -19,10 +19,9 @@ namespace {
 
 constexpr float kRefLength = 0.185f;  // the hand length the offsets below are given for
 
-// Standard deviations per unit β. Hand length of adults: about 18.9 ± 1.0 cm (men) and
-// 17.3 ± 0.9 cm (women) in the US Army ANSUR II survey (Gordon et al. 2014); one σ of the
-// pooled population is ~1.1 cm. The proportions vary by a few per cent independently of size
-// (ibid.: hand breadth 8.9 ± 0.5 cm men, 7.8 ± 0.4 cm women, i.e. ~5–6 % of the mean).
+// Standard deviations per unit β: rough adult population spreads. Hand length of adults is
+// about 17–20 cm across sexes (mean ≈ 18.5 cm), one pooled σ ≈ 1.1 cm; proportions (palm
+// breadth and length, finger lengths, thickness) vary by a few per cent independently of size.
 constexpr float kSigmaLength = 0.011f;
 constexpr float kSigmaPalmWidth = 0.055f;
 constexpr float kSigmaPalmLength = 0.04f;
@@ -50,9 +49,8 @@ constexpr float kCarpus = 1.0f - (0.373f + 0.277f + 0.170f + 0.108f);
 constexpr std::array<float, 4> kKnuckleZ = {0.0280f, 0.0085f, -0.0110f, -0.0295f};
 // Finger directions in the palm plane, degrees from −x towards +z (a slight natural fan).
 constexpr std::array<float, 4> kFanDeg = {5.0f, 0.0f, -5.0f, -11.0f};
-// Finger radii at MCP, PIP, DIP and tip (metres): finger breadths of ~1.8–2.0 cm at the
-// base and ~1.2–1.4 cm at the tip (Garrett 1971, "The adult human hand: some anthropometric
-// and biomechanical considerations", Human Factors 13(2)), averaged with finger depth.
+// Finger radii at MCP, PIP, DIP and tip (metres), chosen to match typical adult finger
+// breadths averaged with finger depth: ~1.6–1.9 cm at the base, ~1.2–1.3 cm at the tip.
 constexpr std::array<std::array<float, 4>, 4> kFingerRadii = {{
     {0.0090f, 0.0085f, 0.0074f, 0.0065f},  // index
     {0.0093f, 0.0088f, 0.0077f, 0.0066f},  // middle
