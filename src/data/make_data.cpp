@@ -168,8 +168,8 @@ std::vector<PlannedObject> plan_objects(const MakeDataOptions& o) {
     p.meta.split = r < n_test ? "test" : r < n_test + n_val ? "val" : "train";
   }
   for (PlannedObject& p : plan) {
-    p.meta.mesh = "objects/" + p.meta.name + ".ply";
-    if (o.left_hands) p.meta.mesh_mirrored = "objects/" + p.meta.name + ".mirror.ply";
+    p.meta.mesh = "objects/" + p.meta.name + ".obj";
+    if (o.left_hands) p.meta.mesh_mirrored = "objects/" + p.meta.name + ".mirror.obj";
   }
   return plan;
 }

@@ -11,6 +11,7 @@
 #include "gears/core/joints.hpp"
 #include "gears/core/rotation.hpp"
 #include "gears/geometry/mesh_query.hpp"
+#include "gears/geometry/voxelize.hpp"
 
 namespace gears {
 
@@ -142,36 +143,9 @@ double SequenceSynthesizer::min_distance(const Points& hand_verts) const {
 }
 
 double SequenceSynthesizer::intersection_volume(const Points& hand_verts) const {
-  const double pitch = m_impl->options.voxel_pitch;
-  Eigen::AlignedBox3f hb;
-  for (Eigen::Index i = 0; i < hand_verts.rows(); ++i) hb.extend(hand_verts.row(i).transpose());
-  const Eigen::AlignedBox3f box = hb.intersection(m_impl->object_box);
-  if (box.isEmpty()) return 0.0;
-  // Voxel centres on the world grid (k + ½)·pitch, so frames are measured consistently.
-  Eigen::Vector3i lo, n;
-  for (int c = 0; c < 3; ++c) {
-    lo[c] = static_cast<int>(std::floor(box.min()[c] / pitch - 0.5)) + 1;
-    const int hi = static_cast<int>(std::floor(box.max()[c] / pitch - 0.5));
-    n[c] = hi - lo[c] + 1;
-    if (n[c] <= 0) return 0.0;
-  }
-  Points centres(static_cast<Eigen::Index>(n[0]) * n[1] * n[2], 3);
-  Eigen::Index r = 0;
-  for (int i = 0; i < n[0]; ++i)
-    for (int j = 0; j < n[1]; ++j)
-      for (int k = 0; k < n[2]; ++k)
-        centres.row(r++) << static_cast<float>((lo[0] + i + 0.5) * pitch),
-            static_cast<float>((lo[1] + j + 0.5) * pitch),
-            static_cast<float>((lo[2] + k + 0.5) * pitch);
-  const Eigen::Matrix<bool, Eigen::Dynamic, 1> in_obj = m_impl->object.is_inside_batch(centres);
-  Points cand(in_obj.count(), 3);
-  r = 0;
-  for (Eigen::Index i = 0; i < centres.rows(); ++i)
-    if (in_obj[i]) cand.row(r++) = centres.row(i);
-  if (cand.rows() == 0) return 0.0;
+  // The IV metric of DESIGN §6 / paper §4.2, the same code eval uses.
   const MeshQuery hand(TriangleMesh(hand_verts, m_impl->model.faces));
-  const Eigen::Index both = hand.is_inside_batch(cand).count();
-  return static_cast<double>(both) * pitch * pitch * pitch;
+  return gears::intersection_volume(m_impl->object, hand, m_impl->options.voxel_pitch);
 }
 
 SynthesizedSequence SequenceSynthesizer::synthesize(const StaticGrasp& grasp,

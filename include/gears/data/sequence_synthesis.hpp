@@ -110,7 +110,7 @@ class SequenceSynthesizer {
                                  uint64_t seed) const;
 
   /// Hand–object intersection volume (m³) of one posed hand (#V by 3 vertices, template frame
-  /// of the object): the volume of voxel centres (pitch voxel_pitch) inside both meshes.
+  /// of the object): geometry's intersection_volume with pitch voxel_pitch (DESIGN §6).
   double intersection_volume(const Points& hand_verts) const;
   /// Smallest hand-vertex distance to the object surface (m), negative when a vertex is inside.
   double min_distance(const Points& hand_verts) const;
