@@ -125,6 +125,7 @@ ModelConfig model_config_from_json(const json& j, const std::string& source) {
       r.read("side", c.cube.side);
       r.read("offset", c.cube.offset);
       r.read("points", c.cube.num_points);
+      r.read("surface_samples", c.cube.surface_samples);
       r.finish();
     }
     {
@@ -266,6 +267,7 @@ void validate(const ModelConfig& c, const std::string& source) {
               ": 'device' must be \"cpu\" or \"cuda\" (or \"cuda:N\"), got \"", c.device, "\"");
   GEARS_CHECK(c.cube.side > 0, source, ": 'sensors.cube.side' must be positive, got ", c.cube.side);
   positive(c.cube.num_points, "sensors.cube.points");
+  positive(c.cube.surface_samples, "sensors.cube.surface_samples");
   positive(c.trajectory.samples, "sensors.trajectory.samples");
   GEARS_CHECK(c.trajectory.samples % 2 == 1, source,
               ": 'sensors.trajectory.samples' must be odd (centred on the frame), got ",

@@ -23,4 +23,10 @@ void bias_ln_relu_inplace(float* h, std::int64_t begin, std::int64_t end, int c,
 void reduce_rows(const float* h, std::int64_t begin, std::int64_t end, int c, bool is_max,
                  float* out);
 
+/// c[m, n] = Σ_k a[m, k] · b[n, k] (row-major a [M,K], b [N,K], c [M,N]): a Linear without bias.
+/// Single-threaded when called inside a parallel region. Uses oneDNN's sgemm when LibTorch
+/// loaded it (its JIT kernels know the CPU), else the BLAS LibTorch uses.
+void gemm_nt(std::int64_t M, std::int64_t N, std::int64_t K, const float* a, const float* b,
+             float* c);
+
 }  // namespace gears::kernels

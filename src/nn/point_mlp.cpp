@@ -80,87 +80,104 @@ torch::Tensor PointMlpImpl::pooled_inference(const torch::Tensor& x_in, PointPoo
   }
 
   const std::int64_t R = std::max<std::int64_t>(kPointChunkRows, K);
-  // Buffers reused by every chunk: fresh large allocations cost page faults (DESIGN §7).
-  std::vector<torch::Tensor> h;
-  for (int w : m_options.widths()) h.push_back(torch::empty({R, w}));
-  torch::Tensor packed = is_max ? torch::Tensor() : torch::empty({R, cin});
   const float* xp = x.data_ptr<float>();
   float* outp = out.data_ptr<float>();
 
+  // Plan the chunks first (cheap), so that they can then run in parallel, one chunk per task
+  // with single-threaded products: no nested thread pools, and a chunk stays in one core's cache.
   struct Segment {
     std::int64_t group, begin, count;
   };
+  struct Chunk {
+    std::size_t first_segment, num_segments;
+    std::int64_t rows;
+  };
   std::vector<Segment> segments;
-  std::int64_t g = 0;
-  while (g < G) {
-    segments.clear();
-    const float* chunk_in = nullptr;
-    std::int64_t rows = 0;
-    if (is_max) {
-      // Every point counts: whole groups straight from the input, no copy.
-      const std::int64_t n = std::min<std::int64_t>(G - g, std::max<std::int64_t>(1, R / K));
-      for (std::int64_t i = 0; i < n; ++i) segments.push_back({g + i, i * K, K});
-      chunk_in = xp + g * K * cin;
-      rows = n * K;
-      g += n;
-    } else {
-      // Pack the valid points of as many groups as fit; padded points never enter a layer.
-      float* pk = packed.data_ptr<float>();
-      while (g < G) {
+  std::vector<Chunk> chunks;
+  std::vector<std::int64_t> counts(static_cast<std::size_t>(is_max ? 0 : G));
+  if (!is_max)
+    at::parallel_for(0, G, 64, [&](std::int64_t g0, std::int64_t g1) {
+      for (std::int64_t g = g0; g < g1; ++g) {
         const float* gx = xp + g * K * cin;
-        std::int64_t count = 0;
-        for (std::int64_t k = 0; k < K; ++k) count += gx[k * cin + mask_channel] > 0.5f;
-        if (rows + count > R) break;
-        if (count > 0) {
-          for (std::int64_t k = 0; k < K; ++k)
-            if (gx[k * cin + mask_channel] > 0.5f) {
-              std::copy(gx + k * cin, gx + (k + 1) * cin, pk + rows * cin);
-              ++rows;
-            }
-          segments.push_back({g, rows - count, count});
-        }
-        ++g;
+        std::int64_t n = 0;
+        for (std::int64_t k = 0; k < K; ++k) n += gx[k * cin + mask_channel] > 0.5f;
+        counts[static_cast<std::size_t>(g)] = n;
       }
-      chunk_in = pk;
+    });
+  {
+    Chunk cur{0, 0, 0};
+    for (std::int64_t g = 0; g < G; ++g) {
+      const std::int64_t n = is_max ? K : counts[static_cast<std::size_t>(g)];
+      if (n == 0) continue;  // no valid point: the mean stays zero
+      if (cur.rows + n > R) {
+        chunks.push_back(cur);
+        cur = Chunk{segments.size(), 0, 0};
+      }
+      segments.push_back({g, cur.rows, n});
+      ++cur.num_segments;
+      cur.rows += n;
     }
-    if (rows == 0) continue;
+    if (cur.rows > 0) chunks.push_back(cur);
+  }
 
-    // Layer 0: narrow input, fused Linear + LayerNorm + ReLU.
-    {
-      const int w = static_cast<int>(h[0].size(1));
-      float* o = h[0].data_ptr<float>();
-      const float *wt = weights[0].data_ptr<float>(), *b = biases[0].data_ptr<float>(),
-                  *ga = gammas[0].data_ptr<float>(), *be = betas[0].data_ptr<float>();
-      at::parallel_for(0, rows, 128, [&](std::int64_t b0, std::int64_t b1) {
-        kernels::small_linear_ln_relu(chunk_in, cin, b0, b1, cin, wt, b, ga, be, w, eps[0], o);
-      });
-    }
-    // Wider layers: a matrix product over the chunk, then bias + LayerNorm + ReLU in place.
-    for (std::size_t i = 1; i < L; ++i) {
-      torch::Tensor dst = h[i].narrow(0, 0, rows);
-      torch::mm_out(dst, h[i - 1].narrow(0, 0, rows), weights[i].t());
-      const int w = static_cast<int>(h[i].size(1));
-      float* d = dst.data_ptr<float>();
-      const float *b = biases[i].data_ptr<float>(), *ga = gammas[i].data_ptr<float>(),
-                  *be = betas[i].data_ptr<float>();
-      at::parallel_for(0, rows, 128, [&](std::int64_t b0, std::int64_t b1) {
-        kernels::bias_ln_relu_inplace(d, b0, b1, w, b, ga, be, eps[i]);
-      });
-    }
-    const float* last = h[L - 1].data_ptr<float>();
-    at::parallel_for(
-        0, static_cast<std::int64_t>(segments.size()), 1, [&](std::int64_t s0, std::int64_t s1) {
-          for (std::int64_t s = s0; s < s1; ++s) {
-            const Segment& seg = segments[static_cast<std::size_t>(s)];
-            float* o = outp + seg.group * cout;
-            kernels::reduce_rows(last + seg.begin * cout, 0, seg.count, cout, is_max, o);
+  std::vector<const float*> wp, bp, gp, bep;
+  for (std::size_t i = 0; i < L; ++i) {
+    wp.push_back(weights[i].data_ptr<float>());
+    bp.push_back(biases[i].data_ptr<float>());
+    gp.push_back(gammas[i].data_ptr<float>());
+    bep.push_back(betas[i].data_ptr<float>());
+  }
+  const std::vector<int>& widths = m_options.widths();
+
+  at::parallel_for(
+      0, static_cast<std::int64_t>(chunks.size()), 1, [&](std::int64_t c0, std::int64_t c1) {
+        // Buffers reused by every chunk of this task: fresh large allocations cost page faults
+        // (DESIGN §7).
+        std::vector<std::vector<float>> h(L);
+        for (std::size_t i = 0; i < L; ++i) h[i].resize(static_cast<std::size_t>(R * widths[i]));
+        std::vector<float> packed(is_max ? 0 : static_cast<std::size_t>(R * cin));
+        for (std::int64_t ci = c0; ci < c1; ++ci) {
+          const Chunk& chunk = chunks[static_cast<std::size_t>(ci)];
+          const Segment* seg = segments.data() + chunk.first_segment;
+          const std::int64_t rows = chunk.rows;
+          const float* in = nullptr;
+          if (is_max) {
+            // Whole groups are adjacent in the input: read them in place.
+            in = xp + seg[0].group * K * cin;
+          } else {
+            // Pack the valid points; padded points never enter a layer.
+            float* pk = packed.data();
+            std::int64_t r = 0;
+            for (std::size_t s = 0; s < chunk.num_segments; ++s) {
+              const float* gx = xp + seg[s].group * K * cin;
+              for (std::int64_t k = 0; k < K; ++k)
+                if (gx[k * cin + mask_channel] > 0.5f) {
+                  std::copy(gx + k * cin, gx + (k + 1) * cin, pk + r * cin);
+                  ++r;
+                }
+            }
+            in = pk;
+          }
+          // Layer 0: narrow input, fused Linear + LayerNorm + ReLU.
+          kernels::small_linear_ln_relu(in, cin, 0, rows, cin, wp[0], bp[0], gp[0], bep[0],
+                                        widths[0], eps[0], h[0].data());
+          // Wider layers: a matrix product over the chunk, then bias + LayerNorm + ReLU in place.
+          for (std::size_t i = 1; i < L; ++i) {
+            kernels::gemm_nt(rows, widths[i], widths[i - 1], h[i - 1].data(), wp[i], h[i].data());
+            kernels::bias_ln_relu_inplace(h[i].data(), 0, rows, widths[i], bp[i], gp[i], bep[i],
+                                          eps[i]);
+          }
+          const float* last = h[L - 1].data();
+          for (std::size_t s = 0; s < chunk.num_segments; ++s) {
+            float* o = outp + seg[s].group * cout;
+            kernels::reduce_rows(last + seg[s].begin * cout, 0, seg[s].count, cout, is_max, o);
             if (!is_max) {
-              const float inv = 1.f / static_cast<float>(seg.count);
+              const float inv = 1.f / static_cast<float>(seg[s].count);
               for (int c = 0; c < cout; ++c) o[c] *= inv;
             }
           }
-        });
-  }
+        }
+      });
   return out;
 }
 

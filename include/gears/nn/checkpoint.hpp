@@ -3,8 +3,8 @@
 /// with and a free-form JSON metadata blob (training data summary, step, …), DESIGN §4.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 

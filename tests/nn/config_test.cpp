@@ -1,0 +1,104 @@
+/// @file
+/// @brief ModelConfig: the shipped configs, JSON round trip, errors naming the key path.
+#include "gears/nn/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "gears/core/error.hpp"
+
+using namespace gears;
+using nlohmann::json;
+
+namespace {
+std::string error_of(const json& j) {
+  try {
+    model_config_from_json(j, "test.json");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ModelConfig, PaperConfigHasDesignSizes) {
+  const ModelConfig c = load_model_config(GEARS_SOURCE_DIR "/configs/paper.json");
+  EXPECT_DOUBLE_EQ(c.cube.side, 0.24);
+  EXPECT_DOUBLE_EQ(c.cube.offset[0], -0.12);
+  EXPECT_DOUBLE_EQ(c.cube.offset[1], -0.12);
+  EXPECT_EQ(c.cube.num_points, 2000);
+  EXPECT_EQ(c.trajectory.feature_dim(), 252);
+  EXPECT_DOUBLE_EQ(c.local.radius, 0.025);
+  EXPECT_EQ(c.local.max_points, 300);
+  EXPECT_EQ(c.joint_init.encoder_hidden, (std::vector<int>{64, 128}));
+  EXPECT_EQ(c.joint_init.object_feature + c.trajectory.feature_dim(), 316);
+  EXPECT_EQ(c.joint_init.head_hidden, (std::vector<int>{128, 256, 128}));
+  EXPECT_EQ(c.local_net.hidden, (std::vector<int>{64, 128, 128}));
+  EXPECT_EQ(c.d_model(), 256);
+  EXPECT_EQ(c.displacement.heads, 4);
+  EXPECT_EQ(c.displacement.ffn, 512);
+  EXPECT_EQ(c.displacement.blocks, 2);
+  EXPECT_EQ(c.train.window, 30);
+  EXPECT_EQ(c.train.stride, 15);
+  EXPECT_EQ(c.train.batch, 16);
+  EXPECT_DOUBLE_EQ(c.train.lr, 5e-4);
+  EXPECT_DOUBLE_EQ(c.train.lr_min, 5e-5);
+  EXPECT_EQ(c.train.t0_epochs, 50);
+  EXPECT_EQ(c.train.epochs, 500);
+  // The defaults are the paper config too.
+  EXPECT_EQ(model_config_to_json(c), model_config_to_json(ModelConfig()));
+}
+
+TEST(ModelConfig, CpuSmallParsesAndIsSmaller) {
+  const ModelConfig c = load_model_config(GEARS_SOURCE_DIR "/configs/cpu-small.json");
+  EXPECT_EQ(c.cube.num_points, 512);
+  EXPECT_EQ(c.local.max_points, 64);
+  EXPECT_EQ(c.d_model(), 128);
+  EXPECT_EQ(c.displacement.heads, 2);
+  EXPECT_EQ(c.displacement.ffn, 256);
+}
+
+TEST(ModelConfig, JsonRoundTripAndPartialFiles) {
+  ModelConfig c;
+  c.local.radius = 0.0;
+  c.displacement.mixer = "fc";
+  c.inference.refine_iterations = 3;
+  c.data.use_synthetic = false;
+  c.train.seed = 1234567890123ULL;
+  const json j = model_config_to_json(c);
+  EXPECT_EQ(model_config_to_json(model_config_from_json(j)), j);
+  // Absent keys keep their defaults.
+  const ModelConfig p =
+      model_config_from_json(json::parse(R"({"model":{"displacement":{"heads":8}}})"));
+  EXPECT_EQ(p.displacement.heads, 8);
+  EXPECT_EQ(p.displacement.ffn, 512);
+  EXPECT_EQ(p.cube.num_points, 2000);
+}
+
+TEST(ModelConfig, BadTypeNamesKeyPathAndType) {
+  const std::string e = error_of(json::parse(R"({"model":{"displacement":{"heads":"four"}}})"));
+  EXPECT_NE(e.find("test.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("model.displacement.heads"), std::string::npos) << e;
+  EXPECT_NE(e.find("integer"), std::string::npos) << e;
+  const std::string e2 = error_of(json::parse(R"({"sensors":{"cube":{"offset":[1,2]}}})"));
+  EXPECT_NE(e2.find("sensors.cube.offset"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("3 numbers"), std::string::npos) << e2;
+  const std::string e3 = error_of(json::parse(R"({"data":{"use_synthetic":1}})"));
+  EXPECT_NE(e3.find("data.use_synthetic"), std::string::npos) << e3;
+  EXPECT_NE(e3.find("boolean"), std::string::npos) << e3;
+  const std::string e4 = error_of(json::parse(R"({"model":[]})"));
+  EXPECT_NE(e4.find("'model' must be a JSON object"), std::string::npos) << e4;
+}
+
+TEST(ModelConfig, UnknownKeyAndBadValuesAreErrors) {
+  const std::string e = error_of(json::parse(R"({"train":{"learning_rate":0.1}})"));
+  EXPECT_NE(e.find("unknown key 'train.learning_rate'"), std::string::npos) << e;
+  const std::string e2 = error_of(json::parse(R"({"model":{"displacement":{"heads":3}}})"));
+  EXPECT_NE(e2.find("divisible"), std::string::npos) << e2;
+  const std::string e3 = error_of(json::parse(R"({"model":{"displacement":{"mixer":"rnn"}}})"));
+  EXPECT_NE(e3.find("model.displacement.mixer"), std::string::npos) << e3;
+  const std::string e4 = error_of(json::parse(R"({"device":"tpu"})"));
+  EXPECT_NE(e4.find("device"), std::string::npos) << e4;
+  EXPECT_THROW(load_model_config("/nonexistent/config.json"), Error);
+}
