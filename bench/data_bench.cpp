@@ -67,7 +67,7 @@ void BM_SequencesFromGrasps(benchmark::State& state) {
   state.counters["accepted"] =
       static_cast<double>(accepted) / static_cast<double>(state.iterations());
 }
-BENCHMARK(BM_SequencesFromGrasps)->Unit(benchmark::kMillisecond)->MinTime(5.0);
+BENCHMARK(BM_SequencesFromGrasps)->Unit(benchmark::kMillisecond)->MinTime(5.0)->UseRealTime();
 
 /// Grasp synthesis of 8 grasps of one object, then one sequence per grasp.
 void BM_SequencesWithGraspSynthesis(benchmark::State& state) {
@@ -87,7 +87,7 @@ void BM_SequencesWithGraspSynthesis(benchmark::State& state) {
   state.counters["sequences_per_minute"] =
       benchmark::Counter(static_cast<double>(sequences) * 60.0, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_SequencesWithGraspSynthesis)->Unit(benchmark::kSecond)->Iterations(2);
+BENCHMARK(BM_SequencesWithGraspSynthesis)->Unit(benchmark::kSecond)->Iterations(2)->UseRealTime();
 
 }  // namespace
 

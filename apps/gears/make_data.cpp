@@ -23,6 +23,7 @@ struct MakeDataArgs {
   std::vector<std::string> merge;
   double max_iv_cm3 = 2.0;
   bool no_left = false;
+  bool no_table = false;
 };
 
 /// "i/N" → (i, N).
@@ -60,6 +61,7 @@ void run(MakeDataArgs& a) {
   if (!a.shard.empty()) parse_shard(a.shard, o.shard_index, o.shard_count);
   o.unit = parse_length_unit(a.unit);
   o.left_hands = !a.no_left;
+  o.sequence.table_check = !a.no_table;
   o.sequence.max_intersection_volume = a.max_iv_cm3 * 1e-6;
   o.progress = !quiet();
   if (!o.static_grasps.empty() && o.grasps_per_object == 8) o.grasps_per_object = 0;  // all
@@ -114,6 +116,8 @@ void add_make_data_command(CLI::App& app) {
                   "marching-cubes samples along a procedural object's largest extent")
       ->capture_default_str();
   cmd->add_flag("--no-left", a.no_left, "do not add the mirrored left-hand clips");
+  cmd->add_flag("--no-table-check", a.no_table,
+                "keep clips whose hand goes below the table (z < 0) the object starts on");
   cmd->callback([] { run(a); });
 }
 
