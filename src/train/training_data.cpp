@@ -5,6 +5,8 @@
 #include <algorithm>
 
 #include "gears/core/error.hpp"
+#include "gears/core/progress.hpp"
+#include "gears/data/dataset.hpp"
 #include "gears/data/mirror.hpp"
 
 namespace gears {
@@ -60,6 +62,30 @@ void TrainingSet::make_windows(int window, int stride) {
   for (int i = 0; i < static_cast<int>(sequences.size()); ++i)
     for (int start : window_starts(sequences[i].num_frames(), window, stride))
       windows.emplace_back(i, start);
+}
+
+}  // namespace gears
+
+namespace gears {
+
+TrainingSet load_training_set(const std::string& dataset_dir, const std::string& split,
+                              const ModelConfig& config) {
+  const Dataset dataset = Dataset::open(dataset_dir);
+  TrainingSet set;
+  std::map<std::string, TriangleMesh> meshes;  // by mesh path: each is read once
+  const std::vector<int> ids = dataset.sequences(split);
+  ProgressBar bar(static_cast<int64_t>(ids.size()), "loading " + split, "seq");
+  for (int i : ids) {
+    const DatasetEntry& e = dataset.entry(i);
+    // The "w/o synthetic" ablation keeps only captured (imported) clips, not those made from
+    // static grasps (paper §3.5).
+    if (!config.data.use_synthetic && e.grasp >= 0) continue;
+    const std::string mesh = dataset.mesh_path(i);
+    if (!meshes.count(mesh)) meshes.emplace(mesh, TriangleMesh::load(mesh));
+    set.add(dataset.read(i), dataset.path(i), mesh, meshes.at(mesh), config);
+    bar.tick();
+  }
+  return set;
 }
 
 }  // namespace gears

@@ -1,0 +1,50 @@
+/// @file
+/// @brief End-to-end synthesis (DESIGN §1): hand and object trajectories and the object mesh
+/// in, a grasping hand per frame out — cube sensor → JointInitNet → IK → joint-local sensor →
+/// JointDisplacementNet over sliding windows → hand fitting (paper §3.1–3.4).
+#pragma once
+
+#include <string>
+
+#include "gears/core/sequence.hpp"
+#include "gears/geometry/triangle_mesh.hpp"
+#include "gears/hand/fit_hand.hpp"
+#include "gears/hand/hand_model.hpp"
+#include "gears/nn/checkpoint.hpp"
+
+namespace gears {
+
+struct SynthesisOptions {
+  int window = 0;               ///< frames per window (0: the model's training window)
+  int overlap = -1;             ///< frames shared by neighbouring windows (−1: half a window)
+  bool fit = true;              ///< fit the hand model to the joints (paper §3.4)
+  bool write_vertices = false;  ///< also fill Sequence::verts
+  FitOptions fitting;
+  uint64_t seed = 0;  ///< cube-sensor draws
+  /// Beyond this distance (m) from the object surface a frame counts as out of reach: the
+  /// hand takes its relaxed pose there instead of the network's guess.
+  double reach = 0.25;
+};
+
+/// Seconds spent per stage of the last synthesize() call.
+struct SynthesisTimings {
+  double sensors = 0, networks = 0, ik_and_local = 0, fitting = 0, total = 0;
+};
+
+/// Synthesises the hand of `task` (its inputs: wrist and object trajectories; any hand keys
+/// are ignored) with the object mesh `mesh` (template frame). Left hands are mirrored to the
+/// right for the network and back. Returns the task with joints, joints_init and, when
+/// fitting, hand_betas/hand_orient/hand_pose/hand_transl (and verts) filled.
+Sequence synthesize(const Sequence& task, const TriangleMesh& mesh, Checkpoint& model,
+                    const HandModel& hand, const SynthesisOptions& options = {},
+                    SynthesisTimings* timings = nullptr);
+
+/// The object mesh of a task: embedded obj_verts/obj_faces, else obj_mesh relative to
+/// `task_path`.
+TriangleMesh task_mesh(const Sequence& task, const std::string& task_path);
+
+/// Reads a task: a sequence .npz, or a .json with the same keys (fps, side, obj_mesh,
+/// obj_transl, obj_orient, wrist_pos, wrist_orient as arrays of rows).
+Sequence read_task(const std::string& path);
+
+}  // namespace gears

@@ -1,0 +1,144 @@
+/// @file
+/// @brief End-to-end synthesis on a tiny untrained model: shapes, window blending, mirror
+/// symmetry of left and right hands, the out-of-reach rule, and the fitted hand.
+#include "gears/synth/synthesize.hpp"
+
+#include <gtest/gtest.h>
+
+#include "gears/core/error.hpp"
+#include "gears/core/paths.hpp"
+#include "gears/core/rotation.hpp"
+#include "gears/data/mirror.hpp"
+#include "gears/geometry/primitives.hpp"
+#include "gears/hand/default_hand.hpp"
+
+using namespace gears;
+
+namespace {
+
+Checkpoint tiny_model() {
+  ModelConfig c;
+  c.cube.num_points = 64;
+  c.cube.surface_samples = 2000;
+  c.local.max_points = 16;
+  c.local.surface_samples = 500;
+  c.joint_init.encoder_hidden = {16, 32};
+  c.joint_init.object_feature = 16;
+  c.joint_init.head_hidden = {32, 32};
+  c.local_net.hidden = {16, 16, 16};
+  c.local_net.out = 16;
+  c.local_net.embed_hidden = {16};
+  c.local_net.embed_out = 16;
+  c.displacement.blocks = 1;
+  c.displacement.heads = 2;
+  c.displacement.ffn = 32;
+  c.train.window = 10;
+  torch::manual_seed(3);
+  Checkpoint ck;
+  ck.config = c;
+  ck.model = GearsModel(c);
+  ck.model->eval();
+  return ck;
+}
+
+/// A wrist passing over a 4 cm sphere that moves slowly along y.
+Sequence task(int T) {
+  Sequence s;
+  s.fps = 30;
+  s.obj_mesh = "sphere";
+  s.obj_transl.resize(T, 3);
+  s.obj_orient = Points::Zero(T, 3);
+  s.wrist_pos.resize(T, 3);
+  s.wrist_orient.resize(T, 3);
+  for (int t = 0; t < T; ++t) {
+    s.obj_transl.row(t) << 0.0f, 0.002f * t, 0.0f;
+    s.wrist_pos.row(t) << 0.07f - 0.001f * t, 0.06f + 0.002f * t, 0.01f;
+    s.wrist_orient.row(t) << 0.1f, 0.0f, 0.02f * t;
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(Synthesize, FillsEveryFrameAndFitsTheHand) {
+  Checkpoint ck = tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  SynthesisOptions o;
+  o.fitting.adam_steps = 20;
+  o.fitting.lbfgs_steps = 10;
+  o.write_vertices = true;
+  SynthesisTimings times;
+  const Sequence out = synthesize(task(37), icosphere(0.04f, 3), ck, hand, o, &times);
+  ASSERT_EQ(out.joints.rows(), 37);
+  ASSERT_EQ(out.joints_init.rows(), 37);
+  ASSERT_EQ(out.hand_pose.rows(), 37);
+  ASSERT_EQ(out.verts.cols(), 3 * hand.num_verts());
+  EXPECT_TRUE(out.joints.allFinite());
+  EXPECT_TRUE(out.verts.allFinite());
+  // The fitted hand's wrist follows the input wrist.
+  for (int t = 0; t < 37; ++t)
+    EXPECT_LT((out.joints.block<1, 3>(t, 0) - out.wrist_pos.row(t)).norm(), 1e-5f) << t;
+  EXPECT_GT(times.total, 0.0);
+  EXPECT_NO_THROW(out.validate("synthesized"));
+}
+
+TEST(Synthesize, LeftHandIsTheMirrorOfTheRight) {
+  Checkpoint ck = tiny_model();
+  const HandModel right = load_hand_or_default("", "right");
+  SynthesisOptions o;
+  o.fit = false;  // compare the network outputs exactly
+  const TriangleMesh sphere = icosphere(0.04f, 3);
+  const Sequence r = synthesize(task(20), sphere, ck, right, o);
+  Sequence left_task = task(20);
+  left_task.side = "left";
+  left_task.wrist_pos = mirror_points(left_task.wrist_pos);
+  left_task.wrist_orient = mirror_axis_angles(left_task.wrist_orient);
+  left_task.obj_transl = mirror_points(left_task.obj_transl);
+  left_task.obj_orient = mirror_axis_angles(left_task.obj_orient);
+  const Sequence l = synthesize(left_task, mirror_mesh(sphere), ck, right, o);
+  MatrixXfR back = l.joints;
+  for (int c = 0; c < 63; c += 3) back.col(c) *= -1.0f;
+  EXPECT_LT((back - r.joints).cwiseAbs().maxCoeff(), 1e-4f);
+}
+
+TEST(Synthesize, OutOfReachKeepsTheRelaxedHand) {
+  Checkpoint ck = tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  Sequence far = task(12);
+  far.obj_transl.col(0).array() += 2.0f;  // two metres away
+  SynthesisOptions o;
+  o.fit = false;
+  const Sequence out = synthesize(far, icosphere(0.04f, 3), ck, hand, o);
+  // Every frame is the same relaxed hand relative to its wrist.
+  for (int t = 1; t < 12; ++t) {
+    const RigidTransform w0 =
+        RigidTransform::from_axis_angle(far.wrist_orient.row(0).transpose().cast<double>(),
+                                        far.wrist_pos.row(0).transpose().cast<double>());
+    const RigidTransform wt =
+        RigidTransform::from_axis_angle(far.wrist_orient.row(t).transpose().cast<double>(),
+                                        far.wrist_pos.row(t).transpose().cast<double>());
+    for (int k = 0; k < 21; ++k) {
+      const Vec3d a =
+          w0.inverse().apply(Vec3d(out.joints.block<1, 3>(0, 3 * k).transpose().cast<double>()));
+      const Vec3d b =
+          wt.inverse().apply(Vec3d(out.joints.block<1, 3>(t, 3 * k).transpose().cast<double>()));
+      EXPECT_LT((a - b).norm(), 1e-5);
+    }
+  }
+}
+
+TEST(Synthesize, BadInputIsAClearError) {
+  Checkpoint ck = tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  Sequence bad = task(10);
+  bad.wrist_pos(4, 1) = NAN;
+  try {
+    synthesize(bad, icosphere(0.04f, 2), ck, hand);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 4"), std::string::npos) << e.what();
+  }
+  Sequence short_obj = task(10);
+  short_obj.obj_transl.conservativeResize(8, 3);
+  EXPECT_THROW(synthesize(short_obj, icosphere(0.04f, 2), ck, hand), Error);
+}
