@@ -41,5 +41,5 @@ function(gears_module_tests name)
     GEARS_CLI="$<TARGET_FILE:gears>")
   gears_warnings(gears_${name}_tests)
   gtest_discover_tests(gears_${name}_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "GEARS_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared")
+    PROPERTIES ENVIRONMENT "GEARS_SHARED_DIR=${PROJECT_SOURCE_DIR}/../shared;OMP_WAIT_POLICY=PASSIVE")
 endfunction()

@@ -1,0 +1,86 @@
+/// @file
+/// @brief `gears synthesize TASK -o OUT.npz`: hand poses that grasp the object along the given
+/// hand and object trajectories (DESIGN §1).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "commands.hpp"
+#include "gears/core/error.hpp"
+#include "gears/core/paths.hpp"
+#include "gears/hand/default_hand.hpp"
+#include "gears/io/sequence_io.hpp"
+#include "gears/synth/synthesize.hpp"
+
+namespace gears::cli {
+
+namespace {
+
+struct SynthesizeArgs {
+  std::string task, out, model, mesh, hand, device;
+  bool no_fit = false, verts = false;
+  int window = 0, overlap = -1;
+  uint64_t seed = 0;
+};
+
+std::string default_model() {
+  const std::string p = assets_dir() + "/models/gears-cpu-small.ckpt";
+  GEARS_CHECK(std::filesystem::exists(p), "synthesize: no shipped model at ", p,
+              "; pass --model CKPT (train one with `gears train` or scripts/train-default)");
+  return p;
+}
+
+void run(const SynthesizeArgs& a) {
+  Sequence task = read_task(a.task);
+  const TriangleMesh mesh = a.mesh.empty() ? task_mesh(task, a.task) : TriangleMesh::load(a.mesh);
+  Checkpoint ckpt =
+      load_checkpoint(a.model.empty() ? default_model() : a.model,
+                      a.device.empty() ? std::nullopt : std::optional<std::string>(a.device));
+  const HandModel hand = load_hand_or_default(a.hand, "right");
+  SynthesisOptions o;
+  o.fit = !a.no_fit;
+  o.write_vertices = a.verts;
+  o.window = a.window;
+  o.overlap = a.overlap;
+  o.seed = a.seed;
+  SynthesisTimings times;
+  Sequence out = synthesize(task, mesh, ckpt, hand, o, &times);
+  // Keep the mesh reference valid from the output's folder.
+  if (!task.has_embedded_mesh()) {
+    const std::string mesh_path = a.mesh.empty() ? resolve_obj_mesh(a.task, task) : a.mesh;
+    out.obj_mesh = relative_mesh_path(mesh_path, a.out);
+  }
+  write_sequence(a.out, out);
+  std::printf(
+      "wrote %s: %d frames (sensors %.2fs, networks %.2fs, IK + local sensing %.2fs, fitting "
+      "%.2fs)\n",
+      a.out.c_str(), out.num_frames(), times.sensors, times.networks, times.ik_and_local,
+      times.fitting);
+}
+
+void add_synthesize_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("synthesize",
+                                 "Synthesize the hand grasping an object along given trajectories");
+  static SynthesizeArgs a;
+  cmd->add_option("TASK", a.task, "Sequence .npz (hand keys absent) or .json with the same keys")
+      ->required();
+  cmd->add_option("-o,--output", a.out,
+                  "Output sequence .npz (joints, joints_init, hand parameters)")
+      ->required();
+  cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
+  cmd->add_option("--mesh", a.mesh, "Object mesh (default: the task's obj_mesh or embedded mesh)");
+  cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
+  cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the checkpoint's)");
+  cmd->add_option("--window", a.window, "Frames per window (default: the model's training window)");
+  cmd->add_option("--overlap", a.overlap, "Frames shared by neighbouring windows (default: half)");
+  cmd->add_option("--seed", a.seed, "Seed of the cube-sensor draws");
+  cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
+  cmd->add_flag("--verts", a.verts, "Also store the hand vertices (T,V,3)");
+  cmd->callback([] { run(a); });
+}
+
+}  // namespace
+
+GEARS_REGISTER_COMMAND("", "synthesize", add_synthesize_command);
+
+}  // namespace gears::cli
