@@ -33,6 +33,12 @@ torch::Tensor unlevel_index() {
   return torch::tensor(inv, torch::kLong);
 }
 
+/// Product of stacks of 3×3 matrices [..., 3, 3] by broadcasting: far cheaper on the CPU
+/// than a batched GEMM call per 3×3 pair.
+torch::Tensor mat3_mul(const torch::Tensor& A, const torch::Tensor& B) {
+  return (A.unsqueeze(-1) * B.unsqueeze(-3)).sum(-2);
+}
+
 torch::Tensor to_tensor(const MatrixXfR& m) {
   return torch::from_blob(const_cast<float*>(m.data()), {m.rows(), m.cols()}, torch::kFloat32)
       .clone();
@@ -164,7 +170,7 @@ torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& bet
     const auto Jp = l == 0 ? J.index({Slice(), Slice(0, 1)}).expand({B, 5, 3})
                            : J.index_select(1, level_index(l - 1).to(theta.device()));
     const auto Jk = J.index_select(1, idx);
-    Gs.push_back(Gp.matmul(R.index_select(1, idx)));
+    Gs.push_back(mat3_mul(Gp, R.index_select(1, idx)));
     ts.push_back(tp + (Gp * (Jk - Jp).unsqueeze(-2)).sum(-1));
   }
   const auto inv = unlevel_index().to(theta.device());
@@ -174,7 +180,10 @@ torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& bet
   // Transforms relative to the rest pose, blended per vertex: x ↦ G (x − J) + t.
   const auto a = t - (G * J.unsqueeze(-2)).sum(-1);
   const auto A = torch::cat({G, a.unsqueeze(-1)}, -1).view({B, kNumSkinJoints, 12});
-  const auto T = set.weights.matmul(A).view({B, N, 3, 4});  // [B, N, 3, 4]
+  // One GEMM over the whole batch: [N, 16] · [16, B·12].
+  const auto T = set.weights.matmul(A.permute({1, 0, 2}).reshape({kNumSkinJoints, B * 12}))
+                     .view({N, B, 3, 4})
+                     .permute({1, 0, 2, 3});  // [B, N, 3, 4]
   const auto out = (T.index({"...", Slice(0, 3)}) * v.unsqueeze(-2)).sum(-1) + T.index({"...", 3}) +
                    transl.unsqueeze(1);
 

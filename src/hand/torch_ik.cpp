@@ -2,7 +2,12 @@
 /// @brief Batched analytic IK (paper Eq. 3–4): Kabsch for the palm, swing-only finger joints.
 #include "gears/hand/torch_ik.hpp"
 
+#include <ATen/Parallel.h>
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <array>
+#include <atomic>
 #include <sstream>
 
 #include "gears/core/error.hpp"
@@ -83,6 +88,59 @@ torch::Tensor skew(const torch::Tensor& v) {
   return torch::stack({o, -z, y, z, o, -x, -y, x, o}, -1).view(sizes);
 }
 
+/// Product of stacks of 3×3 matrices by broadcasting (cheaper than a GEMM per pair).
+torch::Tensor mat3_mul(const torch::Tensor& A, const torch::Tensor& B) {
+  return (A.unsqueeze(-1) * B.unsqueeze(-3)).sum(-2);
+}
+
+[[noreturn]] void collinear_error(int64_t frame) {
+  GEARS_FAIL("IK: the wrist->knuckle bones of frame ", frame,
+             " are collinear; the global rotation is undefined");
+}
+
+/// Rotations maximising tr(R H) for H [B, 3, 3]. On the CPU a loop of Eigen 3×3 SVDs (about
+/// 1 µs each; LibTorch's batched LAPACK SVD costs ~20× more), elsewhere torch::linalg_svd.
+torch::Tensor kabsch(const torch::Tensor& H) {
+  const int64_t B = H.size(0);
+  if (H.device().is_cpu()) {
+    const auto Hd = H.to(torch::kFloat64).contiguous();
+    auto out = torch::empty({B, 3, 3}, Hd.options());
+    const double* h = Hd.data_ptr<double>();
+    double* o = out.data_ptr<double>();
+    std::atomic<int64_t> bad{-1};
+    at::parallel_for(0, B, 64, [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) {
+        const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Hi(h + 9 * i);
+        Eigen::JacobiSVD<Eigen::Matrix3d> svd(Hi, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        if (!(svd.singularValues()[1] > 1e-12 * std::max(1e-30, svd.singularValues()[0]))) {
+          int64_t expected = -1;
+          bad.compare_exchange_strong(expected, i);
+          continue;
+        }
+        const Eigen::Matrix3d& U = svd.matrixU();
+        const Eigen::Matrix3d& V = svd.matrixV();
+        Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+        D(2, 2) = (V * U.transpose()).determinant() < 0 ? -1.0 : 1.0;
+        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(o + 9 * i) = V * D * U.transpose();
+      }
+    });
+    if (bad.load() >= 0) collinear_error(bad.load());
+    return out.to(H.scalar_type());
+  }
+  const auto svd = torch::linalg_svd(H, /*full_matrices=*/false, c10::nullopt);
+  const auto& U = std::get<0>(svd);
+  const auto& S = std::get<1>(svd);
+  const auto V = std::get<2>(svd).transpose(1, 2);
+  const auto collinear = S.select(1, 1) <= 1e-12 * S.select(1, 0).clamp_min(1e-30);
+  if (collinear.any().item<bool>())
+    collinear_error(torch::nonzero(collinear)[0][0].item<int64_t>());
+  const auto det = torch::linalg_det(V.matmul(U.transpose(1, 2)));
+  auto sign = torch::ones({B, 3}, H.options());
+  sign.index_put_({Slice(), 2},
+                  torch::where(det < 0, -torch::ones_like(det), torch::ones_like(det)));
+  return (V * sign.unsqueeze(1)).matmul(U.transpose(1, 2));
+}
+
 }  // namespace
 
 torch::Tensor rotation_between_batched(const torch::Tensor& a_in, const torch::Tensor& b_in) {
@@ -132,22 +190,8 @@ TorchIkResult solve_ik_batched(const torch::Tensor& joints_in, const torch::Tens
   const auto kn = idx(kKnuckles, dev);
   const auto a = rest.index_select(1, kn) - rest.index({Slice(), Slice(0, 1)});
   const auto b = joints.index_select(1, kn) - joints.index({Slice(), Slice(0, 1)});
-  const auto H = a.transpose(1, 2).matmul(b);  // [B, 3, 3]
-  const auto svd = torch::linalg_svd(H, /*full_matrices=*/false, c10::nullopt);
-  const auto& U = std::get<0>(svd);
-  const auto& S = std::get<1>(svd);
-  const auto V = std::get<2>(svd).transpose(1, 2);
-  const auto collinear = S.select(1, 1) <= 1e-12 * S.select(1, 0).clamp_min(1e-30);
-  if (collinear.any().item<bool>())
-    GEARS_FAIL("IK: the wrist->knuckle bones of frame ",
-               torch::nonzero(collinear)[0][0].item<int64_t>(),
-               " are collinear; the global rotation is undefined");
-  const auto det = torch::linalg_det(V.matmul(U.transpose(1, 2)));
-  auto sign = torch::ones({B, 3}, joints.options());
-  sign.index_put_({Slice(), 2},
-                  torch::where(det < 0, -torch::ones_like(det), torch::ones_like(det)));
-  const auto G0 = (V * sign.unsqueeze(1)).matmul(U.transpose(1, 2));  // [B, 3, 3]
-
+  const auto H = (a.unsqueeze(-1) * b.unsqueeze(-2)).sum(1);  // [B, 3, 3] = Σ a bᵀ
+  const auto G0 = kabsch(H);
   // Finger joints level by level (Eq. 3): R_k takes the template bone onto the target bone
   // expressed in the parent's frame, G_k = G_pa R_k.
   std::vector<torch::Tensor> locals = {G0.unsqueeze(1)}, globals = {G0.unsqueeze(1)};
@@ -158,7 +202,7 @@ TorchIkResult solve_ik_batched(const torch::Tensor& joints_in, const torch::Tens
     const auto target = joints.index_select(1, c) - joints.index_select(1, k);
     const auto local = (Gp * target.unsqueeze(-1)).sum(-2);  // G_paᵀ · target
     const auto R = rotation_between_batched(bar, local);
-    Gp = Gp.matmul(R);
+    Gp = mat3_mul(Gp, R);
     locals.push_back(R);
     globals.push_back(Gp);
   }

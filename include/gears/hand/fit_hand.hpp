@@ -1,0 +1,61 @@
+/// @file
+/// @brief Hand fitting (paper Eq. 13–14): one shape and per-frame poses for a joint sequence.
+#pragma once
+
+#include "gears/core/types.hpp"
+#include "gears/hand/hand_model.hpp"
+
+namespace gears {
+
+/// Weights and optimiser settings of fit_hand. The loss (Eq. 13–14) measures positions in
+/// millimetres and is averaged over frames, so the weights do not depend on sequence length:
+///   L = 1/T Σ_t Σ_i ‖J_i(β, θ^t) − j_i^t‖²            (mm²)
+///     + w_beta ‖β‖²                                     (w1)
+///     + w_pose   / T Σ_t ‖θ^t‖²                         (w2, 45 local values, rad²)
+///     + w_smooth / T Σ_t ‖θ^{t+1} − θ^t‖²               (w3, global + local, rad²)
+///     + w_accel  / T Σ_t Σ_i ‖j̈_i^t‖                    (w4, mm/frame², fitted joints)
+///     + w_limits / T Σ_t Σ_d (max(0, θ_d − hi_d)² + max(0, lo_d − θ_d)²)   (rad²)
+/// The defaults were tuned on 30 fps sequences with 5 mm joint noise (tests/hand).
+struct FitOptions {
+  float w_beta = 10.0f;      ///< w1: shape prior
+  float w_pose = 1.0f;       ///< w2: pose prior (towards the flat hand)
+  float w_smooth = 2000.0f;  ///< w3: pose velocity
+  float w_accel = 20.0f;     ///< w4: joint acceleration (norm, not squared, as in Eq. 14)
+  float w_limits = 1e4f;     ///< soft joint limits, when the hand file has them
+  int adam_steps = 40;       ///< first stage: Adam
+  float adam_lr = 0.02f;     ///< rad (and cm for translation, 0.1 for β) per step
+  int lbfgs_steps = 40;      ///< second stage: L-BFGS iterations (strong Wolfe line search)
+  /// LibTorch intra-op threads during the fit (0 = leave as is). The tensors of one sequence
+  /// are small (T·21·3), so extra threads gain nothing; worse, on a busy machine OpenMP
+  /// workers spinning between ops made every op several times slower (measured).
+  int num_threads = 1;
+  float warm_start_sigma = 2.0f;  ///< frames: Gaussian smoothing of the joints fed to the IK
+  bool fit_betas = true;          ///< optimise β; when false it stays at init_betas
+  Eigen::VectorXf init_betas;     ///< starting shape (#S or empty = zero)
+};
+
+/// Result of fit_hand: DESIGN §4 hand keys plus the fitted joints.
+struct FitResult {
+  Eigen::VectorXf betas;  ///< #S, shared by all frames
+  Points orient;          ///< #T by 3 axis-angle (about the shaped wrist)
+  MatrixXfR pose;         ///< #T by 45 local rotations, MANO order
+  Points transl;          ///< #T by 3
+  MatrixXfR joints;       ///< #T by 63 joints of the fitted hand
+  double loss = 0;        ///< final value of L
+  double mpjpe = 0;       ///< mean joint error to the targets, metres
+  int evaluations = 0;    ///< loss/gradient evaluations
+};
+
+/// Fits the hand to `joints` (#T by 63: 21 joints per frame in DESIGN §3 order, metres):
+/// warm start from the analytic IK of every frame, then Adam and L-BFGS on the whole
+/// sequence at once (LibTorch autograd). Throws gears::Error for an empty sequence or
+/// degenerate joints (naming the frame).
+FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOptions& options = {});
+
+/// Mean joint acceleration ‖j^{t+1} − 2 j^t + j^{t−1}‖ over joints and frames (metres per
+/// frame²) of a #T by 63 joint sequence; 0 for fewer than 3 frames. The jitter of DESIGN §6.
+double mean_joint_acceleration(const MatrixXfR& joints);
+/// Mean per-joint distance between two #T by 63 joint sequences (metres).
+double mpjpe(const MatrixXfR& a, const MatrixXfR& b);
+
+}  // namespace gears

@@ -1,0 +1,263 @@
+/// @file
+/// @brief Hand fitting (paper Eq. 13–14): IK warm start, then Adam and L-BFGS over the whole
+/// sequence with LibTorch autograd.
+#include "gears/hand/fit_hand.hpp"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <cstring>
+
+#include <Eigen/Cholesky>
+
+#include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
+#include "gears/hand/ik.hpp"
+#include "gears/hand/pose_hand.hpp"
+#include "gears/hand/torch_hand.hpp"
+
+namespace gears {
+
+namespace {
+
+using torch::indexing::Slice;
+
+constexpr double kMm = 1000.0;         // the loss measures positions in millimetres
+constexpr double kAccelEps = 1e-2;     // mm: smooths ‖j̈‖ at zero so its gradient exists
+constexpr double kTranslScale = 0.01;  // translation parameters are centimetres
+
+/// The axis-angle of the same rotation (a + 2πk·â) closest to `prev`, so warm-start angles
+/// do not jump by 2π between frames.
+Vec3 closest_equivalent(const Vec3& a, const Vec3& prev) {
+  const float angle = a.norm();
+  if (angle < 1e-6f) return a;
+  const Vec3 axis = a / angle;
+  Vec3 best = a;
+  for (int k = -1; k <= 1; k += 2) {
+    const Vec3 c = axis * (angle + 2.0f * static_cast<float>(M_PI) * k);
+    if ((c - prev).norm() < (best - prev).norm()) best = c;
+  }
+  return best;
+}
+
+torch::Tensor from_matrix(const MatrixXfR& m) {
+  return torch::from_blob(const_cast<float*>(m.data()), {m.rows(), m.cols()}, torch::kFloat32)
+      .clone();
+}
+
+MatrixXfR to_matrix(const torch::Tensor& t_in) {
+  const auto t = t_in.detach().to(torch::kFloat32).contiguous().view({t_in.size(0), -1});
+  MatrixXfR m(t.size(0), t.size(1));
+  std::memcpy(m.data(), t.data_ptr<float>(), sizeof(float) * m.size());
+  return m;
+}
+
+/// Gaussian temporal filter of a T by 63 joint sequence (σ in frames, truncated at 3σ,
+/// renormalised at the ends). Only the warm start sees it: the IK of noisy joints is far
+/// noisier than the joints (a 5 mm error on a 2 cm bone is a 14° rotation).
+MatrixXfR smooth_joints(const MatrixXfR& joints, float sigma) {
+  const int T = static_cast<int>(joints.rows());
+  if (sigma <= 0 || T < 3) return joints;
+  const int r = static_cast<int>(std::ceil(3 * sigma));
+  MatrixXfR out = MatrixXfR::Zero(T, joints.cols());
+  for (int t = 0; t < T; ++t) {
+    float wsum = 0;
+    for (int d = -r; d <= r; ++d) {
+      const int s = t + d;
+      if (s < 0 || s >= T) continue;
+      const float w = std::exp(-0.5f * d * d / (sigma * sigma));
+      out.row(t) += w * joints.row(s);
+      wsum += w;
+    }
+    out.row(t) /= wsum;
+  }
+  return out;
+}
+
+/// Shape warm start: β whose rest bone lengths match the mean bone lengths of the sequence,
+/// by Gauss–Newton on the (affine-in-β) rest skeleton with a small ridge term.
+Eigen::VectorXf estimate_betas(const HandModel& model, const MatrixXfR& joints,
+                               const Eigen::VectorXf& beta0) {
+  const int S = model.num_betas(), T = static_cast<int>(joints.rows());
+  if (S == 0) return beta0;
+  Eigen::VectorXd len = Eigen::VectorXd::Zero(kNumJoints - 1);
+  for (int t = 0; t < T; ++t)
+    for (int k = 1; k < kNumJoints; ++k)
+      len[k - 1] +=
+          (joints.row(t).segment<3>(3 * k) - joints.row(t).segment<3>(3 * kJointParents[k])).norm();
+  len /= T;
+  const Points r0 = rest_skeleton(model, Eigen::VectorXf::Zero(S));
+  std::vector<Points> dr(S);
+  for (int s = 0; s < S; ++s) dr[s] = rest_skeleton(model, Eigen::VectorXf::Unit(S, s)) - r0;
+  Eigen::VectorXd beta = beta0.cast<double>();
+  const double ridge = 1e-6;  // m² per unit β²: keeps unobservable components at zero
+  for (int iter = 0; iter < 3; ++iter) {
+    Eigen::MatrixXd A(kNumJoints - 1, S);
+    Eigen::VectorXd res(kNumJoints - 1);
+    for (int k = 1; k < kNumJoints; ++k) {
+      const int p = kJointParents[k];
+      Eigen::Vector3d b = (r0.row(k) - r0.row(p)).transpose().cast<double>();
+      std::vector<Eigen::Vector3d> db(S);
+      for (int s = 0; s < S; ++s) {
+        db[s] = (dr[s].row(k) - dr[s].row(p)).transpose().cast<double>();
+        b += beta[s] * db[s];
+      }
+      const double l = b.norm();
+      res[k - 1] = len[k - 1] - l;
+      for (int s = 0; s < S; ++s) A(k - 1, s) = b.dot(db[s]) / std::max(l, 1e-9);
+    }
+    const Eigen::MatrixXd N = A.transpose() * A + ridge * Eigen::MatrixXd::Identity(S, S);
+    beta += N.ldlt().solve(A.transpose() * res - ridge * beta);
+  }
+  return beta.cast<float>();
+}
+
+}  // namespace
+
+double mean_joint_acceleration(const MatrixXfR& joints) {
+  const int T = static_cast<int>(joints.rows());
+  if (T < 3) return 0.0;
+  const int J = static_cast<int>(joints.cols() / 3);
+  double sum = 0.0;
+  for (int t = 1; t + 1 < T; ++t)
+    for (int j = 0; j < J; ++j)
+      sum += (joints.row(t + 1).segment<3>(3 * j) - 2.0f * joints.row(t).segment<3>(3 * j) +
+              joints.row(t - 1).segment<3>(3 * j))
+                 .norm();
+  return sum / (static_cast<double>(T - 2) * J);
+}
+
+double mpjpe(const MatrixXfR& a, const MatrixXfR& b) {
+  GEARS_CHECK(a.rows() == b.rows() && a.cols() == b.cols() && a.cols() % 3 == 0,
+              "mpjpe: sequences of different shapes");
+  if (a.size() == 0) return 0.0;
+  double sum = 0.0;
+  for (int t = 0; t < a.rows(); ++t)
+    for (int j = 0; j < a.cols() / 3; ++j)
+      sum += (a.row(t).segment<3>(3 * j) - b.row(t).segment<3>(3 * j)).norm();
+  return sum / (static_cast<double>(a.rows()) * (a.cols() / 3));
+}
+
+FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOptions& opt) {
+  const int T = static_cast<int>(joints.rows());
+  GEARS_CHECK(T > 0, "fit_hand: the joint sequence is empty");
+  GEARS_CHECK(joints.cols() == 3 * kNumJoints, "fit_hand: joints must be T by 63 (21 joints), got ",
+              joints.cols(), " columns");
+  const int S = model.num_betas();
+  Eigen::VectorXf beta0 = Eigen::VectorXf::Zero(S);
+  if (opt.init_betas.size() > 0) {
+    GEARS_CHECK(opt.init_betas.size() <= S, "fit_hand: init_betas has ", opt.init_betas.size(),
+                " entries, the hand has ", S, " shape components");
+    beta0.head(opt.init_betas.size()) = opt.init_betas;
+  }
+
+  // Warm start: analytic IK of every frame (throws naming a degenerate frame).
+  for (int t = 0; t < T; ++t)
+    GEARS_CHECK(joints.row(t).allFinite(), "fit_hand: frame ", t, " holds NaN or inf joints");
+  const MatrixXfR start = smooth_joints(joints, opt.warm_start_sigma);
+  if (opt.fit_betas) beta0 = estimate_betas(model, start, beta0);
+  const Points rest = rest_skeleton(model, beta0);
+  MatrixXfR theta0(T, 3 * kNumSkinJoints);
+  MatrixXfR transl0(T, 3);
+  for (int t = 0; t < T; ++t) {
+    const Points j = Eigen::Map<const Points>(start.row(t).data(), kNumJoints, 3);
+    const HandTheta th = solve_ik(j, rest, t).theta();
+    for (int k = 0; k < kNumSkinJoints; ++k) {
+      Vec3 a = th.row(k).transpose();
+      if (t > 0) a = closest_equivalent(a, theta0.row(t - 1).segment<3>(3 * k).transpose());
+      theta0.row(t).segment<3>(3 * k) = a.transpose();
+    }
+    transl0.row(t) = ik_translation(j, rest).transpose() / kTranslScale;
+  }
+
+  // Intra-op threads for the fit, restored on exit (also when it throws).
+  struct ThreadGuard {
+    int saved = torch::get_num_threads();
+    explicit ThreadGuard(int n) {
+      if (n > 0) torch::set_num_threads(n);
+    }
+    ~ThreadGuard() { torch::set_num_threads(saved); }
+  } thread_guard(opt.num_threads);
+
+  TorchHand hand(model);
+  const auto target = from_matrix(joints).view({T, kNumJoints, 3});
+  auto betas = torch::from_blob(beta0.data(), {1, S}).clone().set_requires_grad(opt.fit_betas);
+  const auto theta_all = from_matrix(theta0);
+  auto orient = theta_all.index({Slice(), Slice(0, 3)}).clone().set_requires_grad(true);
+  auto pose = theta_all.index({Slice(), Slice(3)}).clone().set_requires_grad(true);
+  auto transl = from_matrix(transl0).set_requires_grad(true);
+  torch::Tensor lo, hi;
+  if (model.has_joint_limits() && opt.w_limits > 0) {
+    lo = hand->joint_limits().index({Slice(), 0});
+    hi = hand->joint_limits().index({Slice(), 1});
+  }
+
+  FitResult res;
+  torch::Tensor fitted;
+  auto loss_fn = [&]() {
+    ++res.evaluations;
+    const auto theta = torch::cat({orient.unsqueeze(1), pose.view({T, 15, 3})}, 1);
+    const auto J = hand->joints(betas.expand({T, S}), theta, transl * kTranslScale);
+    fitted = J;
+    const auto Jmm = J * kMm;
+    auto loss = (Jmm - target * kMm).pow(2).sum() / T;  // Eq. 13 data term
+    // Eq. 14 regularisers.
+    if (S > 0) loss = loss + opt.w_beta * betas.pow(2).sum();
+    loss = loss + opt.w_pose / T * pose.pow(2).sum();
+    if (T > 1) {
+      const auto th = theta.view({T, -1});
+      loss =
+          loss + opt.w_smooth / T * (th.index({Slice(1)}) - th.index({Slice(0, -1)})).pow(2).sum();
+    }
+    if (T > 2) {
+      const auto acc =
+          Jmm.index({Slice(2)}) - 2.0 * Jmm.index({Slice(1, -1)}) + Jmm.index({Slice(0, -2)});
+      loss = loss + opt.w_accel / T * torch::sqrt(acc.pow(2).sum(-1) + kAccelEps * kAccelEps).sum();
+    }
+    if (lo.defined())
+      loss = loss + opt.w_limits / T *
+                        (torch::relu(pose - hi).pow(2) + torch::relu(lo - pose).pow(2)).sum();
+    return loss;
+  };
+
+  std::vector<torch::Tensor> params = {orient, pose, transl};
+  if (opt.fit_betas && S > 0) params.push_back(betas);
+  if (opt.adam_steps > 0) {
+    torch::optim::Adam adam(params, torch::optim::AdamOptions(opt.adam_lr));
+    for (int i = 0; i < opt.adam_steps; ++i) {
+      adam.zero_grad();
+      loss_fn().backward();
+      adam.step();
+    }
+  }
+  if (opt.lbfgs_steps > 0) {
+    torch::optim::LBFGS lbfgs(params, torch::optim::LBFGSOptions(1.0)
+                                          .max_iter(opt.lbfgs_steps)
+                                          .history_size(20)
+                                          .tolerance_grad(1e-7)
+                                          .tolerance_change(1e-10)
+                                          .line_search_fn("strong_wolfe"));
+    lbfgs.step([&] {
+      lbfgs.zero_grad();
+      auto l = loss_fn();
+      l.backward();
+      return l;
+    });
+  }
+  {
+    torch::NoGradGuard no_grad;
+    res.loss = loss_fn().item<double>();
+  }
+  GEARS_CHECK(std::isfinite(res.loss), "fit_hand: the optimisation diverged (loss ", res.loss,
+              "); check the input joints for outliers");
+  res.betas = Eigen::VectorXf::Zero(S);
+  for (int s = 0; s < S; ++s) res.betas[s] = betas[0][s].item<float>();
+  res.orient = to_matrix(orient);
+  res.pose = to_matrix(pose);
+  res.transl = to_matrix(transl * kTranslScale);
+  res.joints = to_matrix(fitted);
+  res.mpjpe = gears::mpjpe(res.joints, joints);
+  return res;
+}
+
+}  // namespace gears

@@ -1,0 +1,140 @@
+/// @file
+/// @brief Hand fitting: denoising a 120-frame sequence, the timing target, bad input.
+#include "gears/hand/fit_hand.hpp"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+
+#include "gears/core/error.hpp"
+#include "gears/hand/pose_hand.hpp"
+#include "test_hand.hpp"
+
+namespace gears {
+namespace {
+
+/// A smooth 30 fps sequence: the wrist turns and travels, the fingers move between two
+/// random poses. Returns the clean joints (T by 63).
+MatrixXfR smooth_sequence(const HandModel& m, int T, unsigned seed, Eigen::VectorXf* betas_out) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  Eigen::VectorXf betas = Eigen::VectorXf::Zero(m.num_betas());
+  for (int s = 0; s < std::min(2, m.num_betas()); ++s) betas[s] = 0.8f * n(rng);
+  HandTheta a, b;
+  for (int i = 0; i < a.size(); ++i) {
+    a.data()[i] = 0.35f * n(rng);
+    b.data()[i] = 0.35f * n(rng);
+  }
+  if (m.has_joint_limits()) {
+    // Keep the ground truth anatomically possible: the fit penalises leaving the limits.
+    for (int d = 0; d < 45; ++d) {
+      const float lo = m.joint_limits(d, 0), hi = m.joint_limits(d, 1);
+      const float mid = 0.5f * (lo + hi), half = std::max(0.0f, 0.5f * (hi - lo) - 0.05f);
+      a(1 + d / 3, d % 3) = std::clamp(a(1 + d / 3, d % 3), mid - half, mid + half);
+      b(1 + d / 3, d % 3) = std::clamp(b(1 + d / 3, d % 3), mid - half, mid + half);
+    }
+  }
+  const Vec3 axis = Vec3(n(rng), n(rng), n(rng)).normalized();
+  MatrixXfR joints(T, 63);
+  for (int t = 0; t < T; ++t) {
+    const float s = static_cast<float>(t) / static_cast<float>(T - 1);
+    HandPose p;
+    p.betas = betas;
+    p.theta = a + (b - a) * (0.5f - 0.5f * std::cos(static_cast<float>(M_PI) * s));
+    p.theta.row(0) = (1.2f * s * axis + Vec3(0.3f, -0.2f, 0.1f)).transpose();
+    p.transl = Vec3(0.15f * std::sin(2.0f * s), 0.1f * s, -0.05f * s * s);
+    const PosedHand h = pose_hand(m, p);
+    joints.row(t) = Eigen::Map<const Eigen::RowVectorXf>(h.joints.data(), 63);
+  }
+  if (betas_out) *betas_out = betas;
+  return joints;
+}
+
+void check_denoising(const HandModel& m, double max_seconds) {
+  torch::set_num_threads(2);  // this machine's cores; fit_hand picks its own count
+  const int T = 120;
+  const MatrixXfR clean = smooth_sequence(m, T, 17, nullptr);
+  std::mt19937 rng(99);
+  std::normal_distribution<float> noise(0.0f, 0.005f);
+  MatrixXfR noisy = clean;
+  for (int i = 0; i < noisy.size(); ++i) noisy.data()[i] += noise(rng);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const FitResult fit = fit_hand(m, noisy);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const double noisy_err = mpjpe(noisy, clean), fit_err = mpjpe(fit.joints, clean);
+  const double noisy_jit = mean_joint_acceleration(noisy);
+  const double fit_jit = mean_joint_acceleration(fit.joints);
+  const double clean_jit = mean_joint_acceleration(clean);
+  std::printf(
+      "fit: MPJPE %.2f mm (input %.2f), jitter %.3f mm/f^2 (input %.3f, clean %.3f), "
+      "%.3f s, %d evaluations\n",
+      1e3 * fit_err, 1e3 * noisy_err, 1e3 * fit_jit, 1e3 * noisy_jit, 1e3 * clean_jit, secs,
+      fit.evaluations);
+  EXPECT_LT(fit_err, 0.6 * noisy_err);
+  EXPECT_LT(fit_jit, 0.25 * noisy_jit);
+  EXPECT_EQ(fit.orient.rows(), T);
+  EXPECT_EQ(fit.pose.rows(), T);
+  EXPECT_EQ(fit.pose.cols(), 45);
+  EXPECT_EQ(fit.transl.rows(), T);
+  EXPECT_EQ(fit.betas.size(), m.num_betas());
+  // The returned parameters reproduce the returned joints through the Eigen posing.
+  for (int t : {0, T / 2, T - 1}) {
+    HandPose p;
+    p.betas = fit.betas;
+    p.theta.row(0) = fit.orient.row(t);
+    p.theta.bottomRows(15) =
+        Eigen::Map<const HandTheta::ConstRowsBlockXpr::PlainObject>(fit.pose.row(t).data(), 15, 3);
+    p.transl = fit.transl.row(t).transpose();
+    const PosedHand h = pose_hand(m, p);
+    const Eigen::RowVectorXf flat = Eigen::Map<const Eigen::RowVectorXf>(h.joints.data(), 63);
+    EXPECT_LT((flat - fit.joints.row(t)).cwiseAbs().maxCoeff(), 1e-5f) << "frame " << t;
+  }
+  if (max_seconds > 0) EXPECT_LT(secs, max_seconds);
+  EXPECT_EQ(torch::get_num_threads(), 2);  // restored after the fit
+}
+
+TEST(FitHand, DenoisesNoisySequence) {
+  check_denoising(test::make_test_hand(), 0);
+}
+
+TEST(FitHand, RejectsBadInput) {
+  const HandModel m = test::make_test_hand();
+  EXPECT_THROW(fit_hand(m, MatrixXfR(0, 63)), Error);
+  EXPECT_THROW(fit_hand(m, MatrixXfR::Zero(4, 60)), Error);
+  MatrixXfR j = smooth_sequence(m, 5, 1, nullptr);
+  j(3, 10) = std::nanf("");
+  try {
+    fit_hand(m, j);
+    FAIL() << "expected gears::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 3"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FitHand, SingleFrameAndFixedShape) {
+  const HandModel m = test::make_test_hand();
+  Eigen::VectorXf betas;
+  const MatrixXfR clean = smooth_sequence(m, 3, 5, &betas);
+  FitOptions opt;
+  opt.fit_betas = false;
+  opt.init_betas = betas;
+  const FitResult one = fit_hand(m, clean.topRows(1), opt);
+  EXPECT_EQ(one.betas, betas);
+  EXPECT_LT(one.mpjpe, 1e-3);
+}
+
+TEST(OpenHand, FitDenoisesQuickly) {
+  const HandModel* open = test::open_right_hand();
+  if (!open) GTEST_SKIP() << "assets/hands/open_right.npz not generated yet";
+  // The target is < 1 s (bench/hand_bench BM_Fit120 measures it); the test allows for other
+  // jobs sharing the 2 cores.
+  check_denoising(*open, 3.0);
+}
+
+}  // namespace
+}  // namespace gears
