@@ -171,7 +171,8 @@ TorchIkResult solve_ik_batched(const torch::Tensor& joints_in, const torch::Tens
   GEARS_CHECK(joints_in.dim() == 3 && joints_in.size(1) == kNumJoints && joints_in.size(2) == 3,
               "IK: joints must be [B,21,3]");
   const int64_t B = joints_in.size(0);
-  const auto joints = joints_in.contiguous();
+  // Double inside: the minimal rotation loses float precision for nearly opposite bones.
+  const auto joints = joints_in.to(torch::kFloat64).contiguous();
   auto rest = rest_in.to(joints.options());
   if (rest.dim() == 2) rest = rest.unsqueeze(0).expand({B, kNumJoints, 3});
   GEARS_CHECK(
@@ -179,8 +180,8 @@ TorchIkResult solve_ik_batched(const torch::Tensor& joints_in, const torch::Tens
       "IK: rest must be [21,3] or [B,21,3] with B = ", B);
   TorchIkResult out;
   if (B == 0) {
-    out.rotations = torch::zeros({0, kNumSkinJoints, 3, 3}, joints.options());
-    out.frames = torch::zeros({0, kNumJoints, 4, 4}, joints.options());
+    out.rotations = torch::zeros({0, kNumSkinJoints, 3, 3}, joints_in.options());
+    out.frames = torch::zeros({0, kNumJoints, 4, 4}, joints_in.options());
     return out;
   }
   check(joints, rest);
@@ -215,7 +216,8 @@ TorchIkResult solve_ik_batched(const torch::Tensor& joints_in, const torch::Tens
   const auto top = torch::cat({G, joints.unsqueeze(-1)}, -1);            // Eq. 4
   auto bottom = torch::zeros({B, kNumJoints, 1, 4}, joints.options());
   bottom.index_put_({"...", 3}, 1.0);
-  out.frames = torch::cat({top, bottom}, -2);
+  out.frames = torch::cat({top, bottom}, -2).to(joints_in.scalar_type());
+  out.rotations = out.rotations.to(joints_in.scalar_type());
   return out;
 }
 
