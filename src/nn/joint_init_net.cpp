@@ -31,7 +31,12 @@ JointInitNetImpl::JointInitNetImpl(const JointInitNetOptions& options) : m_optio
     m_head->push_back(torch::nn::Dropout(options.dropout()));
     c = w;
   }
-  m_head->push_back(torch::nn::Linear(c, options.num_joints() * 3));
+  torch::nn::Linear out(c, options.num_joints() * 3);
+  // Joints lie within ~20 cm of the wrist: a small initial output scale (metres).
+  torch::NoGradGuard no_grad;
+  out->weight.mul_(0.1);
+  out->bias.zero_();
+  m_head->push_back(out);
 }
 
 torch::Tensor JointInitNetImpl::forward(const torch::Tensor& cube_points,
