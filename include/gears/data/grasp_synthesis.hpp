@@ -1,0 +1,80 @@
+/// @file
+/// @brief Static grasp synthesis (issue 4; replaces GraspIt, which made ObMan's grasps): wrist
+/// poses sampled around an object, then the hand pose optimised with LibTorch Adam against
+/// the object's signed-distance grid, and the results filtered by exact quality checks.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "gears/data/grasp_quality.hpp"
+#include "gears/data/static_grasp.hpp"
+#include "gears/geometry/triangle_mesh.hpp"
+#include "gears/hand/hand_model.hpp"
+#include "gears/hand/pose_hand.hpp"
+
+namespace gears {
+
+/// Weights of the optimisation energy (per candidate; lengths in metres, angles in radians).
+struct GraspEnergyWeights {
+  float contact = 1.0f;        ///< per target part: distance of its nearest candidate vertex
+  float penetration = 300.0f;  ///< Σ relu(margin − sdf)² over the hand's sample vertices
+  float joint_limits = 10.0f;  ///< Σ squared excess beyond the hand's joint limits
+  float pose_prior = 0.02f;    ///< Σ squared difference to the relaxed mean pose
+  float stability = 0.05f;     ///< |Σ c_i n_i|² / (Σ c_i)², contact normals that cancel
+};
+
+/// Settings of synthesize_grasps. Every field has a sensible default.
+struct GraspSynthesisOptions {
+  int count = 32;                   ///< accepted grasps wanted
+  int batch_size = 64;              ///< candidates optimised at once
+  int max_batches = 16;             ///< give up after this many batches
+  int stage1_steps = 40;            ///< Adam steps on global orientation and translation only
+  int stage2_steps = 110;           ///< Adam steps on everything
+  float precision_fraction = 0.5f;  ///< share of precision (thumb + 2–3 fingertips) candidates
+  float betas_std = 0.0f;           ///< hand shape drawn from N(0, std²) per candidate (0: mean)
+  float sdf_pitch = 0.0f;           ///< SDF grid spacing (m); 0 picks extent / 48 in [1.5, 4] mm
+  int sample_vertices = 700;        ///< hand vertices in the penetration term (exact check later)
+  float dedup_distance = 0.01f;     ///< m, mean joint distance under which grasps are duplicates
+  float min_approach_z = -0.3f;     ///< approach normals with a lower z are not sampled (table)
+  GraspEnergyWeights weights;
+  GraspQualityOptions quality;
+  GraspAcceptance acceptance;
+};
+
+/// Progress of synthesize_grasps: accepted grasps so far, candidates tried so far.
+using GraspProgress = std::function<void(int accepted, int tried)>;
+
+/// Counters of one synthesize_grasps call.
+struct GraspSynthesisStats {
+  int tried = 0;                 ///< candidates optimised
+  int accepted = 0;              ///< candidates that met the acceptance rule
+  int duplicates = 0;            ///< accepted but dropped as near-identical to a kept grasp
+  int rejected_penetration = 0;  ///< failed the penetration-depth bound
+  int rejected_contacts = 0;     ///< too few fingers touching, or not the thumb
+  int rejected_volume = 0;       ///< failed only the intersection-volume bound
+  double optimise_seconds = 0;   ///< time in the LibTorch optimisation
+  double check_seconds = 0;      ///< time in the exact checks
+};
+
+/// Synthesises up to options.count distinct grasps of `object` (a closed mesh in its template
+/// frame, metres) with `hand` (a right hand). Power grasps (all fingers and the palm) and
+/// precision grasps (the thumb and 2–3 fingertips) from approach directions over the object's
+/// surface; each kept grasp meets options.acceptance when measured on the final hand mesh and
+/// carries its quality figures. Deterministic for a seed at a fixed torch thread count.
+/// Throws gears::Error for an empty object or a left hand.
+std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const TriangleMesh& object,
+                                           const std::string& name,
+                                           const GraspSynthesisOptions& options, uint64_t seed,
+                                           const GraspProgress& progress = {},
+                                           GraspSynthesisStats* stats = nullptr);
+
+/// The hand parameters of a grasp as pose_hand takes them.
+HandPose grasp_hand_pose(const StaticGrasp& grasp);
+
+/// Mean distance (m) between the 21 joints of two grasps (the dedup and diversity measure).
+float grasp_distance(const HandModel& hand, const StaticGrasp& a, const StaticGrasp& b);
+
+}  // namespace gears
