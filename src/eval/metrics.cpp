@@ -10,36 +10,6 @@
 
 namespace gears {
 
-double mpjpe(const MatrixXfR& pred, const MatrixXfR& gt) {
-  GEARS_CHECK(pred.rows() == gt.rows() && pred.cols() == gt.cols() && pred.cols() % 3 == 0,
-              "MPJPE needs joints of equal shape, got ", pred.rows(), "×", pred.cols(), " and ",
-              gt.rows(), "×", gt.cols());
-  const Eigen::Index T = pred.rows(), J = pred.cols() / 3;
-  if (T == 0 || J == 0) return 0.0;
-  double sum = 0;
-  for (Eigen::Index t = 0; t < T; ++t)
-    for (Eigen::Index j = 0; j < J; ++j)
-      sum += (pred.block<1, 3>(t, 3 * j) - gt.block<1, 3>(t, 3 * j)).cast<double>().norm();
-  return sum / static_cast<double>(T * J);
-}
-
-double jitter(const MatrixXfR& joints) {
-  GEARS_CHECK(joints.cols() % 3 == 0, "jitter needs #T by 3J joints, got ", joints.cols(),
-              " columns");
-  const Eigen::Index T = joints.rows(), J = joints.cols() / 3;
-  if (T < 3 || J == 0) return 0.0;
-  double sum = 0;
-  for (Eigen::Index t = 1; t + 1 < T; ++t)
-    for (Eigen::Index j = 0; j < J; ++j) {
-      const Eigen::RowVector3d acc =
-          (joints.block<1, 3>(t + 1, 3 * j) - 2 * joints.block<1, 3>(t, 3 * j) +
-           joints.block<1, 3>(t - 1, 3 * j))
-              .cast<double>();
-      sum += acc.norm();
-    }
-  return sum / static_cast<double>((T - 2) * J);
-}
-
 std::vector<uint8_t> contact_map(const ObjectSurface& surface, const Points& hand_verts_object,
                                  float threshold) {
   std::vector<uint8_t> contact(surface.size(), 0);

@@ -114,30 +114,6 @@ Eigen::VectorXf estimate_betas(const HandModel& model, const MatrixXfR& joints,
 
 }  // namespace
 
-double mean_joint_acceleration(const MatrixXfR& joints) {
-  const int T = static_cast<int>(joints.rows());
-  if (T < 3) return 0.0;
-  const int J = static_cast<int>(joints.cols() / 3);
-  double sum = 0.0;
-  for (int t = 1; t + 1 < T; ++t)
-    for (int j = 0; j < J; ++j)
-      sum += (joints.row(t + 1).segment<3>(3 * j) - 2.0f * joints.row(t).segment<3>(3 * j) +
-              joints.row(t - 1).segment<3>(3 * j))
-                 .norm();
-  return sum / (static_cast<double>(T - 2) * J);
-}
-
-double mpjpe(const MatrixXfR& a, const MatrixXfR& b) {
-  GEARS_CHECK(a.rows() == b.rows() && a.cols() == b.cols() && a.cols() % 3 == 0,
-              "mpjpe: sequences of different shapes");
-  if (a.size() == 0) return 0.0;
-  double sum = 0.0;
-  for (int t = 0; t < a.rows(); ++t)
-    for (int j = 0; j < a.cols() / 3; ++j)
-      sum += (a.row(t).segment<3>(3 * j) - b.row(t).segment<3>(3 * j)).norm();
-  return sum / (static_cast<double>(a.rows()) * (a.cols() / 3));
-}
-
 FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOptions& opt) {
   const int T = static_cast<int>(joints.rows());
   GEARS_CHECK(T > 0, "fit_hand: the joint sequence is empty");

@@ -11,23 +11,6 @@
 
 using namespace gears;
 
-TEST(Metrics, MpjpeOfAKnownOffset) {
-  MatrixXfR gt = MatrixXfR::Random(10, 63), pred = gt;
-  for (int j = 0; j < 21; ++j) pred(3, 3 * j + 1) += 0.01f * 21;  // one frame off by 21 cm
-  EXPECT_NEAR(mpjpe(pred, gt), 0.21 / 10, 1e-6);
-  EXPECT_NEAR(mpjpe(gt, gt), 0.0, 1e-12);
-  EXPECT_THROW(mpjpe(gt, MatrixXfR::Zero(9, 63)), Error);
-}
-
-TEST(Metrics, JitterIsZeroForConstantVelocityAndKnownForAccel) {
-  MatrixXfR lin(20, 6);
-  for (int t = 0; t < 20; ++t) lin.row(t) << 0.01f * t, 0, 0, 0, -0.02f * t, 0;
-  EXPECT_NEAR(jitter(lin), 0.0, 1e-7);
-  MatrixXfR quad(20, 3);
-  for (int t = 0; t < 20; ++t) quad.row(t) << 0.5f * 0.004f * t * t, 0, 0;  // a = 4 mm/frame²
-  EXPECT_NEAR(jitter(quad), 0.004, 1e-6);
-}
-
 TEST(Metrics, ContactMapAndIoU) {
   const ObjectSurface surface(icosphere(0.05f, 3), 2000, 1);
   // A "hand" of points 1 mm outside the +x cap of the sphere, and one far away.

@@ -67,9 +67,9 @@ void check_denoising(const HandModel& m, double max_seconds) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const double noisy_err = mpjpe(noisy, clean), fit_err = mpjpe(fit.joints, clean);
-  const double noisy_jit = mean_joint_acceleration(noisy);
-  const double fit_jit = mean_joint_acceleration(fit.joints);
-  const double clean_jit = mean_joint_acceleration(clean);
+  const double noisy_jit = jitter(noisy);
+  const double fit_jit = jitter(fit.joints);
+  const double clean_jit = jitter(clean);
   std::printf(
       "fit: MPJPE %.2f mm (input %.2f), jitter %.3f mm/f^2 (input %.3f, clean %.3f), "
       "%.3f s, %d evaluations\n",

@@ -1,22 +1,16 @@
 /// @file
 /// @brief Per-sequence evaluation metrics of paper §4.2 (DESIGN §6): MPJPE, contact IoU and
-/// temporal jitter. Penetration depth and intersection volume come from data/grasp_quality.
+/// jitter (core/joint_metrics.hpp). Penetration depth and intersection volume come from
+/// data/grasp_quality.
 #pragma once
 
 #include <vector>
 
+#include "gears/core/joint_metrics.hpp"
 #include "gears/core/types.hpp"
 #include "gears/sensors/object_surface.hpp"
 
 namespace gears {
-
-/// Mean per-joint position error (m): mean Euclidean distance over all joints and frames.
-/// pred and gt are #T by 3J (J joints flattened per frame).
-double mpjpe(const MatrixXfR& pred, const MatrixXfR& gt);
-
-/// Temporal jitter (m/frame²): mean norm of the second difference of every joint over
-/// frames 1..T−2. #T by 3J.
-double jitter(const MatrixXfR& joints);
 
 /// Binary contact map on an object's surface samples for one frame: sample i is in contact
 /// when a hand vertex lies within `threshold` of it (paper: 2 mm). hand_verts are in the

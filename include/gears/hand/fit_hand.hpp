@@ -2,6 +2,7 @@
 /// @brief Hand fitting (paper Eq. 13–14): one shape and per-frame poses for a joint sequence.
 #pragma once
 
+#include "gears/core/joint_metrics.hpp"  // mpjpe, jitter of fitted joints
 #include "gears/core/types.hpp"
 #include "gears/hand/hand_model.hpp"
 
@@ -51,11 +52,5 @@ struct FitResult {
 /// sequence at once (LibTorch autograd). Throws gears::Error for an empty sequence or
 /// degenerate joints (naming the frame).
 FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOptions& options = {});
-
-/// Mean joint acceleration ‖j^{t+1} − 2 j^t + j^{t−1}‖ over joints and frames (metres per
-/// frame²) of a #T by 63 joint sequence; 0 for fewer than 3 frames. The jitter of DESIGN §6.
-double mean_joint_acceleration(const MatrixXfR& joints);
-/// Mean per-joint distance between two #T by 63 joint sequences (metres).
-double mpjpe(const MatrixXfR& a, const MatrixXfR& b);
 
 }  // namespace gears
