@@ -16,30 +16,6 @@ namespace gears {
 
 namespace {
 
-CubeSensorConfig cube_config(const ModelConfig& c) {
-  CubeSensorConfig s;
-  s.side = c.cube.side;
-  s.offset = c.cube.offset;
-  s.num_points = c.cube.num_points;
-  return s;
-}
-
-TrajectoryConfig trajectory_config(const ModelConfig& c) {
-  TrajectoryConfig s;
-  s.samples = c.trajectory.samples;
-  s.step = c.trajectory.step;
-  s.fps = c.trajectory.fps;
-  return s;
-}
-
-LocalSensorConfig local_config(const ModelConfig& c) {
-  LocalSensorConfig s;
-  s.radius = c.local.radius;
-  s.max_points = c.local.max_points;
-  s.surface_samples = c.local.surface_samples;
-  return s;
-}
-
 /// Runs f(i) for i in [0, n) on two threads (the machine's cores), in contiguous halves.
 template <typename F>
 void parallel_for(int n, F f) {
@@ -68,8 +44,8 @@ WindowInputs prepare_window(const Trajectory& wrist, const Trajectory& object,
               " frames) and object (", object.size(),
               " frames) trajectories must have equal, non-zero length");
   GEARS_CHECK(T > 0 && start >= 0, "bad window: start ", start, ", length ", T);
-  const CubeSensorConfig cube_cfg = cube_config(config);
-  const TrajectoryConfig traj_cfg = trajectory_config(config);
+  const CubeSensorConfig& cube_cfg = config.cube;
+  const TrajectoryConfig& traj_cfg = config.trajectory;
   WindowInputs w;
   w.surfaces = surfaces;
   w.cube = torch::zeros({T, cube_cfg.num_points, kCubePointValues});
@@ -153,7 +129,7 @@ LocalSensing sense_locally(const torch::Tensor& joints_in,
 
   const torch::Tensor rest_t = rest_skeleton.to(torch::kCPU, torch::kFloat).contiguous();
   const Points rest = Eigen::Map<const Points>(rest_t.data_ptr<float>(), 21, 3);
-  const LocalSensorConfig local_cfg = local_config(config);
+  const LocalSensorConfig& local_cfg = config.local;
   const bool sense_points = config.use_local_features();
   const int K = local_cfg.max_points;
   LocalSensing s;

@@ -11,27 +11,17 @@
 #include "gears/data/mirror.hpp"
 #include "gears/geometry/primitives.hpp"
 #include "gears/hand/default_hand.hpp"
+#include "nn/reference.hpp"
 
 using namespace gears;
 
 namespace {
 
 Checkpoint tiny_model() {
-  ModelConfig c;
-  c.cube.num_points = 64;
+  ModelConfig c = test::tiny_config();
   c.cube.surface_samples = 2000;
-  c.local.max_points = 16;
   c.local.surface_samples = 500;
-  c.joint_init.encoder_hidden = {16, 32};
-  c.joint_init.object_feature = 16;
-  c.joint_init.head_hidden = {32, 32};
-  c.local_net.hidden = {16, 16, 16};
-  c.local_net.out = 16;
-  c.local_net.embed_hidden = {16};
-  c.local_net.embed_out = 16;
   c.displacement.blocks = 1;
-  c.displacement.heads = 2;
-  c.displacement.ffn = 32;
   c.train.window = 10;
   torch::manual_seed(3);
   Checkpoint ck;

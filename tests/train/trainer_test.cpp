@@ -11,32 +11,19 @@
 #include "gears/geometry/primitives.hpp"
 #include "gears/hand/hand_model.hpp"
 #include "gears/hand/pose_hand.hpp"
+#include "nn/reference.hpp"
 
 using namespace gears;
 namespace fs = std::filesystem;
 
 namespace {
 
-/// A model small enough to train in seconds.
+/// The nn tests' tiny model, set up to train in seconds.
 ModelConfig tiny_config() {
-  ModelConfig c;
-  c.name = "tiny";
-  c.cube.num_points = 64;
+  ModelConfig c = test::tiny_config();
   c.cube.surface_samples = 2000;
-  c.local.max_points = 16;
   c.local.surface_samples = 500;
-  c.joint_init.encoder_hidden = {16, 32};
-  c.joint_init.object_feature = 16;
-  c.joint_init.head_hidden = {64, 64};
-  c.joint_init.dropout = 0.0;
-  c.local_net.hidden = {16, 16, 16};
-  c.local_net.out = 16;
-  c.local_net.embed_hidden = {16};
-  c.local_net.embed_out = 16;
   c.displacement.blocks = 1;
-  c.displacement.heads = 2;
-  c.displacement.ffn = 32;
-  c.displacement.dropout = 0.0;
   c.train.window = 10;
   c.train.stride = 10;
   c.train.batch = 4;
