@@ -6,6 +6,7 @@
 
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
+#include "gears/core/paths.hpp"
 #include "gears/io/npz.hpp"
 
 namespace gears {
@@ -198,6 +199,14 @@ HandModel HandModel::mirrored() const {
     }
   }
   m.side = side == "right" ? "left" : "right";
+  return m;
+}
+
+HandModel load_hand(const std::string& path, const std::string& side) {
+  GEARS_CHECK(side == "right" || side == "left", "hand side '", side,
+              "' is neither 'right' nor 'left'");
+  HandModel m = HandModel::load(path.empty() ? asset_path("hands/open_" + side + ".npz") : path);
+  if (m.side != side) m = m.mirrored();
   return m;
 }
 

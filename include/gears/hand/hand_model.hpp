@@ -42,4 +42,9 @@ struct HandModel {
   void validate(const std::string& where) const;
 };
 
+/// The hand for `side` ("right" or "left"): the file at `path`, or the shipped open hand
+/// (assets/hands/open_<side>.npz) when `path` is empty; mirrored when its side differs.
+/// Throws gears::Error when the file is missing or invalid.
+HandModel load_hand(const std::string& path, const std::string& side);
+
 }  // namespace gears
