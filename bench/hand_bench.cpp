@@ -115,10 +115,12 @@ void BM_IkTorch(benchmark::State& state) {
   }
   Points rest = rest_skeleton(hand(), Eigen::VectorXf());
   const auto rest_t = torch::from_blob(rest.data(), {21, 3}).clone();
-  for (auto _ : state) benchmark::DoNotOptimize(solve_ik_batched(joints, rest_t).frames);
+  const auto backend = state.range(1) ? IkBackend::kEigen : IkBackend::kTensor;
+  for (auto _ : state) benchmark::DoNotOptimize(solve_ik_batched(joints, rest_t, backend).frames);
   state.SetItemsProcessed(state.iterations() * B);
 }
-BENCHMARK(BM_IkTorch)->Arg(480)->Unit(benchmark::kMillisecond);
+// Second argument: 0 = tensor ops, 1 = the Eigen per-frame loop (the CPU default).
+BENCHMARK(BM_IkTorch)->Args({480, 0})->Args({480, 1})->Unit(benchmark::kMillisecond);
 
 void BM_Fit120(benchmark::State& state) {
   set_threads();

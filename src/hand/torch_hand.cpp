@@ -78,6 +78,8 @@ TorchHandImpl::TorchHandImpl(const HandModel& model) {
   m_num_betas = model.num_betas();
   m_num_verts = model.num_verts();
   m_has_pca = model.has_pca();
+  // The open hand has zero pose blend shapes: skipping them saves a [B,135]·[135,3V] GEMM.
+  m_has_posedirs = model.posedirs.size() > 0 && model.posedirs.cwiseAbs().maxCoeff() > 0.0f;
   const int V = m_num_verts;
 
   m_all.v_template = register_buffer("v_template", to_tensor(model.v_template));
@@ -158,7 +160,7 @@ torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& bet
   if (S > 0) v = v + betas.matmul(set.shapedirs.index({Slice(), Slice(0, S)}).t()).view({B, N, 3});
   const auto eye = torch::eye(3, R.options());
   const auto feat = (R.index({Slice(), Slice(1)}) - eye).reshape({B, 9 * (kNumSkinJoints - 1)});
-  v = v + feat.matmul(set.posedirs.t()).view({B, N, 3});
+  if (m_has_posedirs) v = v + feat.matmul(set.posedirs.t()).view({B, N, 3});
 
   // Forward kinematics level by level: G_k = G_pa R_k, t_k = t_pa + G_pa (J_k − J_pa).
   std::vector<torch::Tensor> Gs = {R.index({Slice(), Slice(0, 1)})};

@@ -12,6 +12,8 @@
 
 #include "gears/core/error.hpp"
 #include "gears/core/joints.hpp"
+#include "gears/core/types.hpp"
+#include "gears/hand/ik.hpp"
 
 namespace gears {
 
@@ -166,7 +168,51 @@ torch::Tensor rotation_between_batched(const torch::Tensor& a_in, const torch::T
   return torch::where(opposite, flip, R);
 }
 
-TorchIkResult solve_ik_batched(const torch::Tensor& joints_in, const torch::Tensor& rest_in) {
+namespace {
+
+/// The per-frame Eigen solver over a batch of CPU frames.
+TorchIkResult solve_ik_eigen(const torch::Tensor& joints_in, const torch::Tensor& rest) {
+  const int64_t B = joints_in.size(0);
+  const auto joints = joints_in.to(torch::kFloat32).contiguous();
+  const auto rest_f = rest.to(torch::kFloat32).contiguous();  // [B, 21, 3]
+  auto rot = torch::empty({B, kNumSkinJoints, 3, 3}, torch::kFloat32);
+  auto frames = torch::empty({B, kNumJoints, 4, 4}, torch::kFloat32);
+  const float* jp = joints.data_ptr<float>();
+  const float* rp = rest_f.data_ptr<float>();
+  float* ro = rot.data_ptr<float>();
+  float* fo = frames.data_ptr<float>();
+  const int64_t rest_stride = rest_f.size(0) == 1 ? 0 : kNumJoints * 3;
+  // Errors are rethrown on the calling thread, the first frame's first.
+  std::vector<std::string> errors(static_cast<size_t>(B));
+  at::parallel_for(0, B, 16, [&](int64_t begin, int64_t end) {
+    for (int64_t b = begin; b < end; ++b) {
+      try {
+        const Points j = Eigen::Map<const Points>(jp + b * kNumJoints * 3, kNumJoints, 3);
+        const Points r = Eigen::Map<const Points>(rp + b * rest_stride, kNumJoints, 3);
+        const IkResult ik = solve_ik(j, r, static_cast<int>(b));
+        for (int k = 0; k < kNumSkinJoints; ++k)
+          Eigen::Map<Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(ro + (b * kNumSkinJoints + k) *
+                                                                           9) = ik.rotations[k];
+        for (int k = 0; k < kNumJoints; ++k)
+          Eigen::Map<Eigen::Matrix<float, 4, 4, Eigen::RowMajor>>(fo + (b * kNumJoints + k) * 16) =
+              ik.frames[k];
+      } catch (const Error& e) {
+        errors[static_cast<size_t>(b)] = e.what();
+      }
+    }
+  });
+  for (const auto& e : errors)
+    if (!e.empty()) throw Error(e);
+  TorchIkResult out;
+  out.rotations = rot.to(joints_in.scalar_type());
+  out.frames = frames.to(joints_in.scalar_type());
+  return out;
+}
+
+}  // namespace
+
+TorchIkResult solve_ik_batched(const torch::Tensor& joints_in, const torch::Tensor& rest_in,
+                               IkBackend backend) {
   torch::NoGradGuard no_grad;
   GEARS_CHECK(joints_in.dim() == 3 && joints_in.size(1) == kNumJoints && joints_in.size(2) == 3,
               "IK: joints must be [B,21,3]");
@@ -178,6 +224,12 @@ TorchIkResult solve_ik_batched(const torch::Tensor& joints_in, const torch::Tens
   GEARS_CHECK(
       rest.dim() == 3 && rest.size(0) == B && rest.size(1) == kNumJoints && rest.size(2) == 3,
       "IK: rest must be [21,3] or [B,21,3] with B = ", B);
+  if (backend == IkBackend::kAuto)
+    backend = joints_in.device().is_cpu() ? IkBackend::kEigen : IkBackend::kTensor;
+  if (backend == IkBackend::kEigen && B > 0) {
+    GEARS_CHECK(joints_in.device().is_cpu(), "IK: the Eigen backend needs CPU tensors");
+    return solve_ik_eigen(joints_in, rest);
+  }
   TorchIkResult out;
   if (B == 0) {
     out.rotations = torch::zeros({0, kNumSkinJoints, 3, 3}, joints_in.options());

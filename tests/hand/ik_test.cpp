@@ -129,25 +129,27 @@ TEST(Ik, BatchedEqualsEigen) {
     joints[b] = tensor_of(j);
     ref.push_back(solve_ik(j, rest, b));
   }
-  const TorchIkResult out = solve_ik_batched(joints, tensor_of(rest));
-  ASSERT_EQ(out.rotations.sizes(), (std::vector<int64_t>{B, 16, 3, 3}));
-  ASSERT_EQ(out.frames.sizes(), (std::vector<int64_t>{B, 21, 4, 4}));
-  for (int b = 0; b < B; ++b) {
-    for (int k = 0; k < kNumSkinJoints; ++k) {
-      Mat3 R = ref[b].rotations[k];
-      const auto r = torch::from_blob(R.data(), {3, 3}).t();
-      EXPECT_LT((out.rotations[b][k] - r).abs().max().item<float>(), 2e-5f) << b << " " << k;
+  for (IkBackend backend : {IkBackend::kTensor, IkBackend::kEigen}) {
+    const TorchIkResult out = solve_ik_batched(joints, tensor_of(rest), backend);
+    ASSERT_EQ(out.rotations.sizes(), (std::vector<int64_t>{B, 16, 3, 3}));
+    ASSERT_EQ(out.frames.sizes(), (std::vector<int64_t>{B, 21, 4, 4}));
+    for (int b = 0; b < B; ++b) {
+      for (int k = 0; k < kNumSkinJoints; ++k) {
+        Mat3 R = ref[b].rotations[k];
+        const auto r = torch::from_blob(R.data(), {3, 3}).t();
+        EXPECT_LT((out.rotations[b][k] - r).abs().max().item<float>(), 2e-5f) << b << " " << k;
+      }
+      for (int k = 0; k < kNumJoints; ++k) {
+        Mat4 F = ref[b].frames[k];
+        const auto f = torch::from_blob(F.data(), {4, 4}).t();
+        EXPECT_LT((out.frames[b][k] - f).abs().max().item<float>(), 2e-5f) << b << " " << k;
+      }
     }
-    for (int k = 0; k < kNumJoints; ++k) {
-      Mat4 F = ref[b].frames[k];
-      const auto f = torch::from_blob(F.data(), {4, 4}).t();
-      EXPECT_LT((out.frames[b][k] - f).abs().max().item<float>(), 2e-5f) << b << " " << k;
-    }
+    // Double precision works too.
+    const auto out64 = solve_ik_batched(joints.to(torch::kFloat64), tensor_of(rest), backend);
+    EXPECT_EQ(out64.frames.scalar_type(), torch::kFloat64);
+    EXPECT_LT((out64.frames.to(torch::kFloat32) - out.frames).abs().max().item<float>(), 2e-5f);
   }
-  // Double precision works too.
-  const auto out64 = solve_ik_batched(joints.to(torch::kFloat64), tensor_of(rest));
-  EXPECT_EQ(out64.frames.scalar_type(), torch::kFloat64);
-  EXPECT_LT((out64.frames.to(torch::kFloat32) - out.frames).abs().max().item<float>(), 2e-5f);
 }
 
 void expect_error(const std::function<void()>& f, const std::vector<std::string>& parts) {
@@ -171,10 +173,14 @@ TEST(Ik, DegenerateInputNamesJointAndFrame) {
   zero.row(5) = zero.row(4);
   expect_error([&] { solve_ik(zero, rest, 3); }, {"joint 5", "frame 3", "zero length"});
 
-  auto batch = torch::stack({tensor_of(j), tensor_of(j), tensor_of(nan)});
-  expect_error([&] { solve_ik_batched(batch, tensor_of(rest)); }, {"joint 7", "frame 2"});
-  batch = torch::stack({tensor_of(j), tensor_of(zero)});
-  expect_error([&] { solve_ik_batched(batch, tensor_of(rest)); }, {"joint 5", "frame 1"});
+  for (IkBackend backend : {IkBackend::kTensor, IkBackend::kEigen}) {
+    auto batch = torch::stack({tensor_of(j), tensor_of(j), tensor_of(nan)});
+    expect_error([&] { solve_ik_batched(batch, tensor_of(rest), backend); },
+                 {"joint 7", "frame 2"});
+    batch = torch::stack({tensor_of(j), tensor_of(zero)});
+    expect_error([&] { solve_ik_batched(batch, tensor_of(rest), backend); },
+                 {"joint 5", "frame 1"});
+  }
 }
 
 TEST(OpenHand, IkRoundTrip) {

@@ -75,6 +75,7 @@ class TorchHandImpl : public torch::nn::Module {
   int m_num_betas = 0;
   int m_num_verts = 0;
   bool m_has_pca = false;
+  bool m_has_posedirs = false;
   VertexSet m_all, m_tips;
   torch::Tensor m_J_template;   ///< [16, 3] J_regressor · v_template
   torch::Tensor m_J_shapedirs;  ///< [48, S] J_regressor applied to each shape direction
