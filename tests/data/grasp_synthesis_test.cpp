@@ -54,7 +54,7 @@ const Synthesised& sphere_grasps() {
     Synthesised r;
     r.object = make_procedural_object(ObjectKind::kSphere, 0.08, 1, 64);
     GraspSynthesisOptions o = small_options(100);
-    o.batch_size = 24;
+    o.batch_size = 16;
     r.grasps = synthesize_grasps(open_hand(), r.object.mesh, r.object.name, o, 11, {}, &r.stats);
     return r;
   }();
