@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include <cstring>
 #include <filesystem>
 
@@ -311,13 +314,16 @@ TEST(MeshIo, RemovesDegenerateFacesAndUnusedVertices) {
 
 TEST(MeshIo, ErrorsNameTheFile) {
   ScratchDir dir;
-  auto expect_fails = [&](const std::string& name, const std::string& text,
-                          const std::string& part) {
+  auto expect_fails = [&](const std::string& name, const std::string& text, const std::string& part,
+                          std::vector<std::string> any_of = {}) {
     const std::string path = dir.file(name);
     if (!text.empty()) write_text(path, text);
     const std::string msg = error_of([&] { read_mesh(path); });
     EXPECT_NE(msg.find(path), std::string::npos) << name << ": " << msg;
-    EXPECT_NE(msg.find(part), std::string::npos) << name << ": " << msg;
+    if (!part.empty()) any_of.push_back(part);
+    EXPECT_TRUE(std::any_of(any_of.begin(), any_of.end(),
+                            [&](const std::string& p) { return msg.find(p) != std::string::npos; }))
+        << name << ": " << msg;
   };
   expect_fails("missing.obj", "", "no such file");
   expect_fails("garbage.ply", "ply\nthis is not a mesh\n", "cannot read");
@@ -332,7 +338,9 @@ TEST(MeshIo, ErrorsNameTheFile) {
                "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
                "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
                "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
-               "outside");
+               // assimp's PLY reader may already map the bad index onto a valid vertex, which
+               // leaves a degenerate face: either way the only face is unusable and it fails.
+               "", {"outside", "degenerate"});
   expect_fails("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "range.obj");
   expect_fails("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", "degenerate");
   std::filesystem::create_directories(dir.file("folder.obj"));
