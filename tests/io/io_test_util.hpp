@@ -8,7 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
+
+#include "gears/core/error.hpp"
 
 namespace gears::test {
 
@@ -33,6 +36,16 @@ class ScratchDir {
  private:
   std::filesystem::path m_path;
 };
+
+/// The message of the gears::Error that fn throws, or "" when it throws none.
+inline std::string error_of(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const gears::Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 inline void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

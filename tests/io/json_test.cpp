@@ -9,19 +9,9 @@
 #include "io_test_util.hpp"
 
 using namespace gears;
+using gears::test::error_of;
 using gears::test::ScratchDir;
 using nlohmann::json;
-
-namespace {
-std::string error_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-}  // namespace
 
 TEST(Json, LoadSaveRoundTripAndParseErrors) {
   ScratchDir dir;

@@ -14,6 +14,7 @@
 #include "io_test_util.hpp"
 
 using namespace gears;
+using gears::test::error_of;
 using gears::test::ScratchDir;
 using gears::test::write_text;
 
@@ -224,15 +225,6 @@ void expect_cube(const MeshData& m, const std::string& what, float dx = 0) {
   }
   EXPECT_NEAR(vol, 0.001, 1e-8);
   EXPECT_TRUE(m.warnings.empty()) << m.warnings.front();
-}
-
-std::string error_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "io_test_util.hpp"
 
 using namespace gears;
+using gears::test::error_of;
 using gears::test::ScratchDir;
 
 namespace {
@@ -31,15 +32,6 @@ Sequence make_sequence(int T) {
   s.joints_init = MatrixXfR::Random(T, 63);
   s.verts = MatrixXfR::Random(T, 3 * 7);
   return s;
-}
-
-std::string error_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace
