@@ -1,0 +1,166 @@
+/// @file
+/// @brief `gears eval --model CKPT --data DIR -o REPORT_DIR`: the paper's metrics (§4.2) of a
+/// checkpoint on a dataset split, beside the baselines and ablations (issue 6).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "gears/core/error.hpp"
+#include "gears/core/paths.hpp"
+#include "gears/eval/baselines.hpp"
+#include "gears/eval/evaluate.hpp"
+#include "gears/eval/report.hpp"
+#include "gears/synth/synthesize.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gears::cli {
+
+namespace {
+
+struct EvalArgs {
+  std::string model, data, split = "test", out, hand, device;
+  bool baselines = false, no_truth = false, no_progress = false;
+  std::vector<std::string> ablations;
+  int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1;
+  double voxel_pitch = 0.005;
+  uint64_t seed = 0;
+};
+
+std::string default_model() {
+  const std::string p = assets_dir() + "/models/gears-cpu-small.ckpt";
+  GEARS_CHECK(fs::exists(p), "eval: no shipped model at ", p,
+              "; pass --model CKPT (train one with `gears train` or scripts/train-default)");
+  return p;
+}
+
+/// A checkpoint file, or a training run folder (its best.ckpt, else last.ckpt).
+std::string checkpoint_path(const std::string& p) {
+  if (!fs::is_directory(p)) {
+    GEARS_CHECK(fs::exists(p), "eval: checkpoint ", p, " does not exist");
+    return p;
+  }
+  for (const char* name : {"best.ckpt", "last.ckpt"})
+    if (fs::exists(fs::path(p) / name)) return (fs::path(p) / name).string();
+  GEARS_FAIL("eval: run folder ", p, " has neither best.ckpt nor last.ckpt");
+}
+
+/// A short name for an ablation: the run folder's name, or the file's stem.
+std::string ablation_name(const std::string& given, const std::string& file) {
+  const fs::path f(file);
+  const std::string stem = f.stem().string();
+  if (fs::is_directory(given) || stem == "best" || stem == "last")
+    return fs::absolute(f).parent_path().filename().string();
+  return stem;
+}
+
+void run(const EvalArgs& a) {
+  const Dataset dataset = Dataset::open(a.data);
+  GEARS_CHECK(!dataset.sequences(a.split).empty(), "eval: dataset ", a.data,
+              " has no sequences in split '", a.split, "' (splits: train, val, test)");
+  const HandModel hand = dataset_right_hand(dataset, a.hand);
+  const std::optional<std::string> device =
+      a.device.empty() ? std::nullopt : std::optional<std::string>(a.device);
+
+  // Checkpoints outlive the groups that call them.
+  std::vector<std::unique_ptr<Checkpoint>> models;
+  SynthesisOptions so;
+  so.write_vertices = true;
+  so.seed = a.seed;
+  auto synth_with = [&](Checkpoint* ck) {
+    return [ck, &hand, so](const Sequence& task, const TriangleMesh& mesh) {
+      return synthesize(task, mesh, *ck, hand, so);
+    };
+  };
+  ModelMethodOptions mo;
+  mo.fitting = so.fitting;
+  mo.reach = so.reach;
+  mo.joint_init = a.baselines;
+
+  const std::string model_file = checkpoint_path(a.model.empty() ? default_model() : a.model);
+  models.push_back(std::make_unique<Checkpoint>(load_checkpoint(model_file, device)));
+  std::vector<MethodGroup> groups;
+  groups.push_back(model_methods(
+      synth_with(models.back().get()), hand, "gears",
+      "full model (" + fs::path(model_file).filename().string() + "): synthesis with hand fitting",
+      mo));
+  std::unique_ptr<NearestNeighbourRetrieval> retrieval;
+  if (a.baselines) {
+    groups.push_back(relaxed_hand_method(hand));
+    RetrievalOptions ro;
+    ro.box = models.front()->config.cube;
+    ro.frame_step = a.retrieval_step;
+    ro.max_sequences = a.retrieval_max;
+    ro.seed = a.seed;
+    ro.progress = !a.no_progress;
+    retrieval = std::make_unique<NearestNeighbourRetrieval>(dataset, "train", hand, ro);
+    groups.push_back(retrieval_method(*retrieval));
+  }
+  for (const std::string& given : a.ablations) {
+    const std::string file = checkpoint_path(given);
+    models.push_back(std::make_unique<Checkpoint>(load_checkpoint(file, device)));
+    ModelMethodOptions ao = mo;
+    ao.joint_init = false;
+    groups.push_back(model_methods(synth_with(models.back().get()), hand,
+                                   "ablation " + ablation_name(given, file),
+                                   model_switches(models.back()->config) + " (" + file + ")", ao));
+  }
+
+  DatasetEvalOptions eo;
+  eo.split = a.split;
+  eo.max_sequences = a.max_sequences;
+  eo.include_truth = !a.no_truth;
+  eo.progress = !a.no_progress;
+  eo.metrics.frame_step = a.frame_step;
+  eo.metrics.voxel_pitch = a.voxel_pitch;
+  eo.metrics.seed = a.seed;
+  const EvalReport report = evaluate_dataset(dataset, hand, groups, eo);
+  write_report(a.out, report);
+  std::cout << overall_table_markdown(report) << "\n"
+            << "The last row is the paper's Table 1 figure for GEARS on GRAB, not measured here.\n"
+            << "wrote " << (fs::path(a.out) / "report.md").string()
+            << ", report.csv, report.json\n";
+}
+
+void add_eval_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "eval", "Evaluate a checkpoint on a dataset split (MPJPE, PD, IV, C-IoU, jitter)");
+  static EvalArgs a;
+  cmd->add_option("--model", a.model,
+                  "Checkpoint or training run folder (default: the shipped model)");
+  cmd->add_option("--data", a.data, "Dataset folder (gears make-data)")->required();
+  cmd->add_option("--split", a.split, "Split to evaluate: train, val or test")
+      ->capture_default_str();
+  cmd->add_option("-o,--output", a.out, "Report folder (report.md, report.csv, report.json)")
+      ->required();
+  cmd->add_flag("--baselines", a.baselines,
+                "Also JointInitNet alone, the relaxed hand and nearest-neighbour retrieval");
+  cmd->add_option("--ablations", a.ablations,
+                  "Checkpoints or run folders trained with Table 3 switches, one row each");
+  cmd->add_option("--max-sequences", a.max_sequences, "Evaluate the first N clips of the split");
+  cmd->add_option("--frame-step", a.frame_step,
+                  "PD, IV and contact metrics on every k-th frame (MPJPE/jitter use all)")
+      ->capture_default_str();
+  cmd->add_option("--voxel-pitch", a.voxel_pitch, "Voxel side of the intersection volume (m)")
+      ->capture_default_str();
+  cmd->add_option("--retrieval-frame-step", a.retrieval_step,
+                  "Every k-th training frame enters the retrieval database")
+      ->capture_default_str();
+  cmd->add_option("--retrieval-max-sequences", a.retrieval_max,
+                  "Only the first N training clips enter the retrieval database");
+  cmd->add_option("--hand", a.hand,
+                  "Hand model file when the dataset ships none (default: the open hand)");
+  cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the checkpoint's)");
+  cmd->add_option("--seed", a.seed, "Seed of the sensor draws and contact samples");
+  cmd->add_flag("--no-truth", a.no_truth, "Skip the ground-truth row");
+  cmd->add_flag("--no-progress", a.no_progress, "No progress bars");
+  cmd->callback([] { run(a); });
+}
+
+}  // namespace
+
+GEARS_REGISTER_COMMAND("", "eval", add_eval_command);
+
+}  // namespace gears::cli

@@ -1,0 +1,278 @@
+/// @file
+/// @brief Per-sequence metrics, frame-weighted summaries and the dataset evaluation loop.
+#include "gears/eval/evaluate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "gears/core/error.hpp"
+#include "gears/core/joint_metrics.hpp"
+#include "gears/core/log.hpp"
+#include "gears/core/progress.hpp"
+#include "gears/data/grasp_quality.hpp"
+#include "gears/data/mirror.hpp"
+#include "gears/eval/metrics.hpp"
+#include "gears/geometry/voxelize.hpp"
+#include "gears/hand/default_hand.hpp"
+#include "gears/hand/pose_hand.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gears {
+
+void EvalOptions::validate() const {
+  GEARS_CHECK(voxel_pitch > 0 && voxel_pitch < 0.1, "eval: voxel pitch ", voxel_pitch,
+              " m is out of range (0, 0.1)");
+  GEARS_CHECK(contact_threshold > 0, "eval: contact threshold must be positive");
+  GEARS_CHECK(frame_step >= 1, "eval: frame step must be at least 1, got ", frame_step);
+  GEARS_CHECK(contact_samples >= 1, "eval: contact samples must be at least 1");
+}
+
+EvalObject::EvalObject(TriangleMesh mesh, const EvalOptions& options)
+    : m_mesh(std::move(mesh)),
+      m_query(std::make_unique<MeshQuery>(m_mesh)),
+      m_surface(std::make_unique<ObjectSurface>(m_mesh, options.contact_samples, options.seed)) {}
+
+namespace {
+
+/// Frame t of a #T by 3N block matrix as #N by 3 points.
+Points frame_points(const MatrixXfR& m, int t) {
+  return Eigen::Map<const Points>(m.row(t).data(), m.cols() / 3, 3);
+}
+
+void check_motion(const HandMotion& m, int T, int V, const char* what) {
+  GEARS_CHECK(m.joints.rows() == T && m.joints.cols() == 63, "eval: ", what, " joints are ",
+              m.joints.rows(), " by ", m.joints.cols(), ", expected ", T, " by 63");
+  GEARS_CHECK(m.verts.rows() == T && m.verts.cols() == 3 * V, "eval: ", what, " vertices are ",
+              m.verts.rows(), " by ", m.verts.cols(), ", expected ", T, " by ", 3 * V);
+  GEARS_CHECK(m.joints.allFinite() && m.verts.allFinite(), "eval: ", what,
+              " has a NaN or infinite value");
+}
+
+}  // namespace
+
+SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth,
+                                 const Faces& hand_faces, const EvalObject& object,
+                                 const Trajectory& object_motion, const EvalOptions& options) {
+  options.validate();
+  const int T = static_cast<int>(truth.joints.rows());
+  GEARS_CHECK(T > 0, "eval: empty ground truth");
+  const int V = static_cast<int>(truth.verts.cols() / 3);
+  check_motion(truth, T, V, "ground truth");
+  check_motion(pred, T, V, "prediction");
+  GEARS_CHECK(object_motion.size() == T, "eval: ", object_motion.size(), " object poses for ", T,
+              " frames");
+
+  SequenceMetrics m;
+  m.frames = T;
+  m.jitter_frames = std::max(0, T - 2);
+  m.mpjpe = 1e3 * mpjpe(pred.joints, truth.joints);
+  m.jitter = 1e3 * jitter(pred.joints);
+
+  const Eigen::AlignedBox3f object_box = object.mesh().bounding_box();
+  ContactIoU iou;
+  double pd_sum = 0, iv_sum = 0;
+  int touching = 0;
+  for (int t = 0; t < T; t += options.frame_step) {
+    // Into the object's template frame, where its query and samples live.
+    const RigidTransform to_object = object_motion.poses[t].inverse();
+    const Points p = to_object.apply(frame_points(pred.verts, t));
+    const Points g = to_object.apply(frame_points(truth.verts, t));
+
+    const Eigen::VectorXf d =
+        hand_signed_distances(object.query(), p, 2 * options.contact_threshold);
+    const float min_d = d.size() ? d.minCoeff() : 1.0f;
+    pd_sum += std::max(0.0f, -min_d);
+    touching += min_d <= options.contact_threshold;
+
+    Eigen::AlignedBox3f hand_box;
+    hand_box.setEmpty();
+    for (Eigen::Index i = 0; i < p.rows(); ++i) hand_box.extend(p.row(i).transpose());
+    if (hand_box.intersects(object_box)) {
+      const MeshQuery hand(TriangleMesh(p, hand_faces));
+      iv_sum += intersection_volume(hand, object.query(), options.voxel_pitch);
+    }
+    iou.add_frame(contact_map(object.surface(), p, options.contact_threshold),
+                  contact_map(object.surface(), g, options.contact_threshold));
+    ++m.mesh_frames;
+  }
+  m.penetration_depth = 1e3 * pd_sum / m.mesh_frames;
+  m.intersection_volume = 1e6 * iv_sum / m.mesh_frames;
+  m.contact_frames = iou.frames_with_contact();
+  m.contact_iou = 100.0 * iou.mean();
+  m.contact_ratio = 100.0 * touching / m.mesh_frames;
+  return m;
+}
+
+MetricSummary summarize(const std::vector<SequenceMetrics>& rows, const std::string& method,
+                        const std::string& object) {
+  MetricSummary s;
+  s.method = method;
+  s.object = object;
+  double mp = 0, jit = 0, pd = 0, iv = 0, ci = 0, cr = 0;
+  for (const SequenceMetrics& r : rows) {
+    ++s.sequences;
+    s.frames += r.frames;
+    s.jitter_frames += r.jitter_frames;
+    s.mesh_frames += r.mesh_frames;
+    s.contact_frames += r.contact_frames;
+    mp += r.mpjpe * r.frames;
+    jit += r.jitter_frames ? r.jitter * r.jitter_frames : 0.0;
+    pd += r.penetration_depth * r.mesh_frames;
+    iv += r.intersection_volume * r.mesh_frames;
+    cr += r.contact_ratio * r.mesh_frames;
+    ci += r.contact_frames ? r.contact_iou * r.contact_frames : 0.0;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto mean = [nan](double sum, int n) { return n > 0 ? sum / n : nan; };
+  s.mpjpe = mean(mp, s.frames);
+  s.jitter = mean(jit, s.jitter_frames);
+  s.penetration_depth = mean(pd, s.mesh_frames);
+  s.intersection_volume = mean(iv, s.mesh_frames);
+  s.contact_ratio = mean(cr, s.mesh_frames);
+  s.contact_iou = mean(ci, s.contact_frames);
+  return s;
+}
+
+void EvalReport::summarize_rows() {
+  overall.clear();
+  per_object.clear();
+  for (const MethodInfo& method : methods) {
+    std::vector<SequenceMetrics> mine;
+    std::map<std::string, std::vector<SequenceMetrics>> by_object;
+    for (const SequenceMetrics& r : rows)
+      if (r.method == method.name) mine.push_back(r), by_object[r.object].push_back(r);
+    overall.push_back(summarize(mine, method.name));
+    for (const auto& [name, object_rows] : by_object)
+      per_object.push_back(summarize(object_rows, method.name, name));
+  }
+}
+
+HandModel dataset_right_hand(const Dataset& dataset, const std::string& fallback) {
+  if (!dataset.right_hand().empty()) {
+    HandModel h = HandModel::load((fs::path(dataset.dir()) / dataset.right_hand()).string());
+    return h.side == "right" ? h : h.mirrored();
+  }
+  return load_hand_or_default(fallback, "right");
+}
+
+Sequence right_handed(const Sequence& clip, const HandModel& right) {
+  if (clip.side == "right") return clip;
+  return mirror_sequence(clip, right.mirrored(), right, clip.obj_mesh);
+}
+
+HandMotion clip_motion(const Sequence& clip, const HandModel& hand) {
+  const int T = clip.num_frames();
+  HandMotion m;
+  const bool has_params =
+      clip.has_hand_pose() && clip.hand_orient.rows() == T && clip.hand_transl.rows() == T;
+  GEARS_CHECK(clip.verts.rows() == T || has_params,
+              "eval: the clip has neither vertices nor hand parameters");
+  if (clip.verts.rows() == T) {
+    m.verts = clip.verts;
+  } else {
+    m.verts.resize(T, 3 * hand.num_verts());
+    m.joints.resize(T, 63);
+    for (int t = 0; t < T; ++t) {
+      HandPose p;
+      p.betas = clip.hand_betas;
+      p.theta.row(0) = clip.hand_orient.row(t);
+      for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = clip.hand_pose.block<1, 3>(t, 3 * k);
+      p.transl = clip.hand_transl.row(t).transpose();
+      const PosedHand posed = pose_hand(hand, p);
+      m.verts.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.verts.data(), posed.verts.size());
+      m.joints.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.joints.data(), 63);
+    }
+  }
+  // The clip's own joints are the reference when it has them (e.g. imported captures).
+  if (clip.has_joints()) m.joints = clip.joints;
+  GEARS_CHECK(m.joints.rows() == T, "eval: the clip has no joints");
+  return m;
+}
+
+Sequence task_of(const Sequence& clip) {
+  Sequence s = clip;
+  s.hand_betas.resize(0);
+  s.hand_orient.resize(0, 3);
+  s.hand_pose.resize(0, 45);
+  s.hand_transl.resize(0, 3);
+  s.joints.resize(0, 63);
+  s.joints_init.resize(0, 63);
+  s.verts.resize(0, 0);
+  return s;
+}
+
+EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
+                            const std::vector<MethodGroup>& groups,
+                            const DatasetEvalOptions& options) {
+  options.metrics.validate();
+  GEARS_CHECK(right_hand.side == "right", "eval: the hand model must be a right hand");
+  std::vector<int> ids = dataset.sequences(options.split);
+  GEARS_CHECK(!ids.empty(), "eval: dataset ", dataset.dir(), " has no sequences in split '",
+              options.split, "'");
+  if (options.max_sequences >= 0 && static_cast<int>(ids.size()) > options.max_sequences)
+    ids.resize(options.max_sequences);
+
+  EvalReport report;
+  report.dataset = dataset.dir();
+  report.split = options.split;
+  report.options = options.metrics;
+  if (options.include_truth)
+    report.methods.push_back({"ground truth", "the data's own hands (PD/IV/contact of the data)"});
+  for (const MethodGroup& g : groups)
+    for (const MethodInfo& m : g.methods) report.methods.push_back(m);
+
+  // Objects are shared by many clips: load each once (per side, as left clips are mirrored).
+  std::map<std::string, std::unique_ptr<EvalObject>> objects;
+  std::unique_ptr<ProgressBar> bar;
+  if (options.progress)
+    bar = std::make_unique<ProgressBar>(static_cast<int64_t>(ids.size()), "eval", "seq");
+  for (int id : ids) {
+    const DatasetEntry& entry = dataset.entry(id);
+    const Sequence raw = dataset.read(id);
+    raw.validate(dataset.path(id));
+    const Sequence clip = right_handed(raw, right_hand);
+    const std::string key = entry.object + "/" + raw.side;
+    auto it = objects.find(key);
+    if (it == objects.end()) {
+      TriangleMesh mesh = TriangleMesh::load(dataset.mesh_path(id));
+      if (raw.side == "left") mesh = mirror_mesh(mesh);
+      it = objects.emplace(key, std::make_unique<EvalObject>(std::move(mesh), options.metrics))
+               .first;
+    }
+    const EvalObject& object = *it->second;
+    const HandMotion truth = clip_motion(clip, right_hand);
+    const Trajectory object_motion = clip.object_trajectory();
+    const Sequence task = task_of(clip);
+
+    auto add_row = [&](const std::string& method, const HandMotion& pred) {
+      SequenceMetrics r =
+          measure_sequence(pred, truth, right_hand.faces, object, object_motion, options.metrics);
+      r.method = method;
+      r.sequence = entry.file;
+      r.object = entry.object;
+      report.rows.push_back(r);
+    };
+    if (options.include_truth) add_row("ground truth", truth);
+    for (const MethodGroup& g : groups) {
+      const std::vector<HandMotion> preds = g.predict(task, object);
+      GEARS_CHECK(preds.size() == g.methods.size(), "eval: a method group returned ", preds.size(),
+                  " motions for ", g.methods.size(), " methods");
+      for (size_t i = 0; i < preds.size(); ++i) {
+        try {
+          add_row(g.methods[i].name, preds[i]);
+        } catch (const Error& e) {
+          GEARS_FAIL("eval: ", g.methods[i].name, " on ", dataset.path(id), ": ", e.what());
+        }
+      }
+    }
+    if (bar) bar->tick();
+  }
+  if (bar) bar->finish();
+  report.summarize_rows();
+  return report;
+}
+
+}  // namespace gears

@@ -1,0 +1,319 @@
+/// @file
+/// @brief Report writers (Markdown, CSV, JSON) and the JSON reader.
+#include "gears/eval/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "gears/core/error.hpp"
+#include "gears/io/atomic_file.hpp"
+#include "gears/io/json.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gears {
+
+namespace {
+
+std::string fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string csv_number(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+nlohmann::json number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+double read_number(const nlohmann::json& j, const char* key, const std::string& where) {
+  const nlohmann::json* v = detail::json_find(j, key, where);
+  GEARS_CHECK(v, where, ": missing key '", key, "'");
+  if (v->is_null()) return std::numeric_limits<double>::quiet_NaN();
+  GEARS_CHECK(v->is_number(), where, ": key '", key, "' must be a number or null");
+  return v->get<double>();
+}
+
+int read_int(const nlohmann::json& j, const char* key, const std::string& where) {
+  return get_required<int>(j, key, where);
+}
+
+std::string read_string(const nlohmann::json& j, const char* key, const std::string& where) {
+  return get_required<std::string>(j, key, where);
+}
+
+nlohmann::json summary_json(const MetricSummary& s) {
+  return {{"method", s.method},
+          {"object", s.object},
+          {"sequences", s.sequences},
+          {"frames", s.frames},
+          {"jitter_frames", s.jitter_frames},
+          {"mesh_frames", s.mesh_frames},
+          {"contact_frames", s.contact_frames},
+          {"mpjpe_mm", number(s.mpjpe)},
+          {"pd_mm", number(s.penetration_depth)},
+          {"iv_cm3", number(s.intersection_volume)},
+          {"ciou_pct", number(s.contact_iou)},
+          {"jitter_mm_per_frame2", number(s.jitter)},
+          {"contact_ratio_pct", number(s.contact_ratio)}};
+}
+
+MetricSummary summary_from(const nlohmann::json& j, const std::string& where) {
+  MetricSummary s;
+  s.method = read_string(j, "method", where);
+  s.object = read_string(j, "object", where);
+  s.sequences = read_int(j, "sequences", where);
+  s.frames = read_int(j, "frames", where);
+  s.jitter_frames = read_int(j, "jitter_frames", where);
+  s.mesh_frames = read_int(j, "mesh_frames", where);
+  s.contact_frames = read_int(j, "contact_frames", where);
+  s.mpjpe = read_number(j, "mpjpe_mm", where);
+  s.penetration_depth = read_number(j, "pd_mm", where);
+  s.intersection_volume = read_number(j, "iv_cm3", where);
+  s.contact_iou = read_number(j, "ciou_pct", where);
+  s.jitter = read_number(j, "jitter_mm_per_frame2", where);
+  s.contact_ratio = read_number(j, "contact_ratio_pct", where);
+  return s;
+}
+
+nlohmann::json row_json(const SequenceMetrics& r) {
+  return {{"method", r.method},
+          {"sequence", r.sequence},
+          {"object", r.object},
+          {"frames", r.frames},
+          {"jitter_frames", r.jitter_frames},
+          {"mesh_frames", r.mesh_frames},
+          {"contact_frames", r.contact_frames},
+          {"mpjpe_mm", number(r.mpjpe)},
+          {"pd_mm", number(r.penetration_depth)},
+          {"iv_cm3", number(r.intersection_volume)},
+          {"ciou_pct", number(r.contact_iou)},
+          {"jitter_mm_per_frame2", number(r.jitter)},
+          {"contact_ratio_pct", number(r.contact_ratio)}};
+}
+
+SequenceMetrics row_from(const nlohmann::json& j, const std::string& where) {
+  SequenceMetrics r;
+  r.method = read_string(j, "method", where);
+  r.sequence = read_string(j, "sequence", where);
+  r.object = read_string(j, "object", where);
+  r.frames = read_int(j, "frames", where);
+  r.jitter_frames = read_int(j, "jitter_frames", where);
+  r.mesh_frames = read_int(j, "mesh_frames", where);
+  r.contact_frames = read_int(j, "contact_frames", where);
+  r.mpjpe = read_number(j, "mpjpe_mm", where);
+  r.penetration_depth = read_number(j, "pd_mm", where);
+  r.intersection_volume = read_number(j, "iv_cm3", where);
+  r.contact_iou = read_number(j, "ciou_pct", where);
+  r.jitter = read_number(j, "jitter_mm_per_frame2", where);
+  r.contact_ratio = read_number(j, "contact_ratio_pct", where);
+  return r;
+}
+
+const nlohmann::json& array_at(const nlohmann::json& j, const char* key, const std::string& where) {
+  const nlohmann::json* v = detail::json_find(j, key, where);
+  GEARS_CHECK(v && v->is_array(), where, ": key '", key, "' must be an array");
+  return *v;
+}
+
+const MetricSummary* find_overall(const EvalReport& r, const std::string& method) {
+  for (const MetricSummary& s : r.overall)
+    if (s.method == method) return &s;
+  return nullptr;
+}
+
+std::string table_header() {
+  return "| method | sequences | frames | MPJPE (mm) ↓ | PD (mm) ↓ | IV (cm³) ↓ | C-IoU (%) ↑ | "
+         "jitter (mm/frame²) ↓ | contact ratio (%) |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+}
+
+std::string table_row(const std::string& label, const MetricSummary& s) {
+  std::ostringstream o;
+  o << "| " << label << " | " << s.sequences << " | " << s.frames << " | " << fixed(s.mpjpe, 2)
+    << " | " << fixed(s.penetration_depth, 2) << " | " << fixed(s.intersection_volume, 2) << " | "
+    << fixed(s.contact_iou, 1) << " | " << fixed(s.jitter, 2) << " | " << fixed(s.contact_ratio, 1)
+    << " |\n";
+  return o.str();
+}
+
+}  // namespace
+
+std::string overall_table_markdown(const EvalReport& report) {
+  std::ostringstream o;
+  o << table_header();
+  for (const MetricSummary& s : report.overall) o << table_row(s.method, s);
+  const PaperFigures p;
+  o << "| *GEARS, paper Table 1 — GRAB, not this data* | – | – | " << fixed(p.mpjpe, 2) << " | "
+    << fixed(p.penetration_depth, 2) << " | " << fixed(p.intersection_volume, 2) << " | "
+    << fixed(p.contact_iou, 1) << " | – | – |\n";
+  return o.str();
+}
+
+std::string report_markdown(const EvalReport& report) {
+  std::ostringstream o;
+  o << "# gears eval\n\n"
+    << "Dataset `" << report.dataset << "`, split `" << report.split << "`. Voxel pitch "
+    << fixed(report.options.voxel_pitch * 1e3, 1) << " mm, contact threshold "
+    << fixed(report.options.contact_threshold * 1e3, 1) << " mm, mesh metrics on every "
+    << report.options.frame_step << (report.options.frame_step == 1 ? "" : "th")
+    << " frame. Every figure is a mean over all frames pooled (sequences weighted by their "
+       "frames); C-IoU over the frames whose ground truth has contact. The last row is the "
+       "paper's figure for GEARS on GRAB (Table 1), for scale only: other data, other hand "
+       "model.\n\n";
+  o << overall_table_markdown(report) << "\n";
+  o << "Methods:\n\n";
+  for (const MethodInfo& m : report.methods)
+    o << "- **" << m.name << "**: " << m.description << "\n";
+  o << "\n";
+
+  const MetricSummary* full = find_overall(report, "gears");
+  const MetricSummary* init = find_overall(report, "JointInitNet alone");
+  const MetricSummary* relaxed = find_overall(report, "relaxed hand");
+  if (full && init && relaxed) {
+    auto check = [](bool ok) { return ok ? "yes" : "**no**"; };
+    const double r_init = full->mpjpe / init->mpjpe, r_relaxed = full->mpjpe / relaxed->mpjpe;
+    o << "## Issue 6 checks\n\n"
+      << "| check | value | met |\n|---|---:|---|\n"
+      << "| MPJPE gears / JointInitNet alone ≤ 0.8 | " << fixed(r_init, 3) << " | "
+      << check(r_init <= 0.8) << " |\n"
+      << "| MPJPE gears / relaxed hand ≤ 0.5 | " << fixed(r_relaxed, 3) << " | "
+      << check(r_relaxed <= 0.5) << " |\n"
+      << "| PD gears ≤ JointInitNet alone (mm) | " << fixed(full->penetration_depth, 2) << " vs "
+      << fixed(init->penetration_depth, 2) << " | "
+      << check(full->penetration_depth <= init->penetration_depth) << " |\n"
+      << "| IV gears ≤ JointInitNet alone (cm³) | " << fixed(full->intersection_volume, 2) << " vs "
+      << fixed(init->intersection_volume, 2) << " | "
+      << check(full->intersection_volume <= init->intersection_volume) << " |\n"
+      << "| C-IoU gears > JointInitNet alone (%) | " << fixed(full->contact_iou, 1) << " vs "
+      << fixed(init->contact_iou, 1) << " | " << check(full->contact_iou > init->contact_iou)
+      << " |\n\n";
+  }
+
+  o << "## Per object\n\n"
+    << "| object | method | sequences | frames | MPJPE (mm) | PD (mm) | IV (cm³) | C-IoU (%) | "
+       "jitter (mm/frame²) | contact ratio (%) |\n"
+       "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::vector<std::string> objects;
+  for (const MetricSummary& s : report.per_object)
+    if (std::find(objects.begin(), objects.end(), s.object) == objects.end())
+      objects.push_back(s.object);
+  std::sort(objects.begin(), objects.end());
+  for (const std::string& name : objects)
+    for (const MetricSummary& s : report.per_object)
+      if (s.object == name) o << "| " << name << " " << table_row(s.method, s);
+  return o.str();
+}
+
+std::string report_csv(const EvalReport& report) {
+  std::ostringstream o;
+  o << "level,method,object,sequence,sequences,frames,mesh_frames,contact_frames,mpjpe_mm,pd_mm,"
+       "iv_cm3,ciou_pct,jitter_mm_per_frame2,contact_ratio_pct\n";
+  auto line = [&](const std::string& level, const std::string& method, const std::string& object,
+                  const std::string& sequence, int sequences, int frames, int mesh_frames,
+                  int contact_frames, double mp, double pd, double iv, double ci, double jit,
+                  double cr) {
+    o << level << ',' << csv_field(method) << ',' << csv_field(object) << ',' << csv_field(sequence)
+      << ',' << sequences << ',' << frames << ',' << mesh_frames << ',' << contact_frames << ','
+      << csv_number(mp) << ',' << csv_number(pd) << ',' << csv_number(iv) << ',' << csv_number(ci)
+      << ',' << csv_number(jit) << ',' << csv_number(cr) << '\n';
+  };
+  for (const MetricSummary& s : report.overall)
+    line("overall", s.method, "", "", s.sequences, s.frames, s.mesh_frames, s.contact_frames,
+         s.mpjpe, s.penetration_depth, s.intersection_volume, s.contact_iou, s.jitter,
+         s.contact_ratio);
+  for (const MetricSummary& s : report.per_object)
+    line("object", s.method, s.object, "", s.sequences, s.frames, s.mesh_frames, s.contact_frames,
+         s.mpjpe, s.penetration_depth, s.intersection_volume, s.contact_iou, s.jitter,
+         s.contact_ratio);
+  for (const SequenceMetrics& r : report.rows)
+    line("sequence", r.method, r.object, r.sequence, 1, r.frames, r.mesh_frames, r.contact_frames,
+         r.mpjpe, r.penetration_depth, r.intersection_volume, r.contact_iou, r.jitter,
+         r.contact_ratio);
+  return o.str();
+}
+
+std::string report_json(const EvalReport& report) {
+  nlohmann::json j;
+  j["format"] = "gears-eval-1";
+  j["dataset"] = report.dataset;
+  j["split"] = report.split;
+  j["options"] = {{"voxel_pitch_m", report.options.voxel_pitch},
+                  {"contact_threshold_m", report.options.contact_threshold},
+                  {"frame_step", report.options.frame_step},
+                  {"contact_samples", report.options.contact_samples},
+                  {"seed", report.options.seed}};
+  j["aggregation"] = "mean over all frames pooled (sequences weighted by frames)";
+  j["methods"] = nlohmann::json::array();
+  for (const MethodInfo& m : report.methods)
+    j["methods"].push_back({{"name", m.name}, {"description", m.description}});
+  j["overall"] = nlohmann::json::array();
+  for (const MetricSummary& s : report.overall) j["overall"].push_back(summary_json(s));
+  j["per_object"] = nlohmann::json::array();
+  for (const MetricSummary& s : report.per_object) j["per_object"].push_back(summary_json(s));
+  j["sequences"] = nlohmann::json::array();
+  for (const SequenceMetrics& r : report.rows) j["sequences"].push_back(row_json(r));
+  const PaperFigures p;
+  j["paper_grab"] = {{"source", "GEARS paper, Table 1, GRAB (not this data)"},
+                     {"mpjpe_mm", p.mpjpe},
+                     {"pd_mm", p.penetration_depth},
+                     {"iv_cm3", p.intersection_volume},
+                     {"ciou_pct", p.contact_iou}};
+  return j.dump(2) + "\n";
+}
+
+EvalReport parse_report_json(const std::string& text, const std::string& source) {
+  const nlohmann::json j = parse_json(text, source);
+  GEARS_CHECK(j.is_object(), source, ": not a JSON object");
+  GEARS_CHECK(get_required<std::string>(j, "format", source) == "gears-eval-1", source,
+              ": unknown report format");
+  EvalReport r;
+  r.dataset = read_string(j, "dataset", source);
+  r.split = read_string(j, "split", source);
+  const nlohmann::json* o = detail::json_find(j, "options", source);
+  GEARS_CHECK(o && o->is_object(), source, ": key 'options' must be an object");
+  r.options.voxel_pitch = get_required<double>(*o, "voxel_pitch_m", source);
+  r.options.contact_threshold = get_required<float>(*o, "contact_threshold_m", source);
+  r.options.frame_step = get_required<int>(*o, "frame_step", source);
+  r.options.contact_samples = get_required<int>(*o, "contact_samples", source);
+  r.options.seed = get_required<uint64_t>(*o, "seed", source);
+  for (const nlohmann::json& m : array_at(j, "methods", source))
+    r.methods.push_back({read_string(m, "name", source), read_string(m, "description", source)});
+  for (const nlohmann::json& s : array_at(j, "overall", source))
+    r.overall.push_back(summary_from(s, source + " overall"));
+  for (const nlohmann::json& s : array_at(j, "per_object", source))
+    r.per_object.push_back(summary_from(s, source + " per_object"));
+  for (const nlohmann::json& s : array_at(j, "sequences", source))
+    r.rows.push_back(row_from(s, source + " sequences"));
+  return r;
+}
+
+void write_report(const std::string& dir, const EvalReport& report) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  GEARS_CHECK(!ec && fs::is_directory(dir), "eval: cannot create report folder ", dir, ": ",
+              ec.message());
+  write_file_atomic((fs::path(dir) / "report.md").string(), report_markdown(report));
+  write_file_atomic((fs::path(dir) / "report.csv").string(), report_csv(report));
+  write_file_atomic((fs::path(dir) / "report.json").string(), report_json(report));
+}
+
+}  // namespace gears

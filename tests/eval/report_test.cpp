@@ -1,0 +1,128 @@
+/// @file
+/// @brief Reports: the JSON round trip keeps every number (NaN included), the CSV has one line
+/// per summary and sequence, the Markdown table carries the paper's GRAB row and the checks.
+#include "gears/eval/report.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "gears/core/error.hpp"
+
+using namespace gears;
+
+namespace {
+
+SequenceMetrics row(const std::string& method, const std::string& seq, const std::string& object,
+                    double mpjpe, double ciou, int contact_frames) {
+  SequenceMetrics r;
+  r.method = method, r.sequence = seq, r.object = object;
+  r.frames = 12, r.jitter_frames = 10, r.mesh_frames = 6, r.contact_frames = contact_frames;
+  r.mpjpe = mpjpe, r.penetration_depth = mpjpe / 3, r.intersection_volume = mpjpe / 7;
+  r.contact_iou = ciou, r.jitter = 0.123456789, r.contact_ratio = 50;
+  return r;
+}
+
+EvalReport sample_report() {
+  EvalReport r;
+  r.dataset = "/data/set, with comma";
+  r.split = "test";
+  r.options.frame_step = 3;
+  r.options.voxel_pitch = 0.004;
+  r.methods = {{"gears", "full"}, {"JointInitNet alone", "init"}, {"relaxed hand", "mean pose"}};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const char* objects[] = {"mug", "box"};
+  int i = 0;
+  for (const MethodInfo& m : r.methods)
+    for (const char* o : objects) {
+      ++i;
+      r.rows.push_back(row(m.name, std::string("shards/00000/") + o + ".npz", o, 2.5 * i,
+                           i % 3 ? 10.0 * i : nan, i % 3 ? 4 : 0));
+    }
+  r.summarize_rows();
+  return r;
+}
+
+void expect_same(double a, double b) {
+  if (std::isnan(a)) {
+    EXPECT_TRUE(std::isnan(b));
+  } else {
+    EXPECT_DOUBLE_EQ(a, b);
+  }
+}
+
+}  // namespace
+
+TEST(EvalReport, JsonRoundTripKeepsEveryNumber) {
+  const EvalReport r = sample_report();
+  ASSERT_EQ(r.overall.size(), 3u);
+  ASSERT_EQ(r.per_object.size(), 6u);
+  const EvalReport back = parse_report_json(report_json(r));
+  EXPECT_EQ(back.dataset, r.dataset);
+  EXPECT_EQ(back.split, r.split);
+  EXPECT_EQ(back.options.frame_step, 3);
+  EXPECT_DOUBLE_EQ(back.options.voxel_pitch, 0.004);
+  ASSERT_EQ(back.methods.size(), r.methods.size());
+  EXPECT_EQ(back.methods[1].name, "JointInitNet alone");
+  ASSERT_EQ(back.rows.size(), r.rows.size());
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    EXPECT_EQ(back.rows[i].sequence, r.rows[i].sequence);
+    EXPECT_EQ(back.rows[i].contact_frames, r.rows[i].contact_frames);
+    expect_same(back.rows[i].mpjpe, r.rows[i].mpjpe);
+    expect_same(back.rows[i].contact_iou, r.rows[i].contact_iou);
+    expect_same(back.rows[i].jitter, r.rows[i].jitter);
+  }
+  ASSERT_EQ(back.overall.size(), r.overall.size());
+  for (size_t i = 0; i < r.overall.size(); ++i) {
+    expect_same(back.overall[i].mpjpe, r.overall[i].mpjpe);
+    expect_same(back.overall[i].contact_iou, r.overall[i].contact_iou);
+    expect_same(back.overall[i].intersection_volume, r.overall[i].intersection_volume);
+  }
+  // Summaries recomputed from the parsed rows agree with the parsed summaries.
+  EvalReport again = back;
+  again.summarize_rows();
+  for (size_t i = 0; i < r.per_object.size(); ++i) {
+    EXPECT_EQ(again.per_object[i].object, back.per_object[i].object);
+    expect_same(again.per_object[i].penetration_depth, back.per_object[i].penetration_depth);
+  }
+  EXPECT_THROW(parse_report_json("{\"format\": \"gears-eval-1\"}"), Error);
+  EXPECT_THROW(parse_report_json("not json"), Error);
+}
+
+TEST(EvalReport, CsvAndMarkdown) {
+  const EvalReport r = sample_report();
+  const std::string csv = report_csv(r);
+  std::istringstream in(csv);
+  std::string line;
+  int lines = 0, overall = 0, sequences = 0;
+  while (std::getline(in, line)) {
+    ++lines;
+    overall += line.rfind("overall,", 0) == 0;
+    sequences += line.rfind("sequence,", 0) == 0;
+  }
+  EXPECT_EQ(lines, 1 + 3 + 6 + 6);
+  EXPECT_EQ(overall, 3);
+  EXPECT_EQ(sequences, 6);
+
+  const std::string md = report_markdown(r);
+  EXPECT_NE(md.find("paper Table 1"), std::string::npos);
+  EXPECT_NE(md.find("| 7.24 | 4.36 | 2.24 | 22.7 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Issue 6 checks"), std::string::npos);
+  EXPECT_NE(md.find("| JointInitNet alone |"), std::string::npos);
+  // gears 2.5/5 mm vs init 7.5/10 mm: overall ratio 3.75 / 8.75 < 0.8, met.
+  EXPECT_NE(md.find("| MPJPE gears / JointInitNet alone ≤ 0.8 | 0.429 | yes |"), std::string::npos)
+      << md;
+
+  const std::filesystem::path dir = std::filesystem::path(GEARS_BINARY_DIR) / "tmp_eval_report";
+  std::filesystem::remove_all(dir);
+  write_report(dir.string(), r);
+  for (const char* f : {"report.md", "report.csv", "report.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  std::ifstream j(dir / "report.json");
+  std::stringstream ss;
+  ss << j.rdbuf();
+  EXPECT_EQ(parse_report_json(ss.str()).rows.size(), r.rows.size());
+}
