@@ -9,6 +9,7 @@
 #include <future>
 #include <random>
 #include <thread>
+#include <utility>
 
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
@@ -111,14 +112,19 @@ EpochRecord Trainer::train_epoch(int epoch) {
   const int B = m_config.train.batch, W = m_dist->world_size(), r = m_dist->rank();
   int n_batches = static_cast<int>((order.size() + B - 1) / B);
   if (m_options.max_batches >= 0) n_batches = std::min(n_batches, m_options.max_batches);
-  // This rank's slice of global batch b.
-  auto refs_of = [&](int b) {
+  // This rank's slice of global batch b, and the sensor seed of its first window: window i
+  // of a global batch draws with seed(b) + i on whichever rank it lands, so N ranks see the
+  // same inputs as one process with the combined batch.
+  auto slice_of = [&](int b) {
     const int begin = b * B, end = std::min<int>(begin + B, static_cast<int>(order.size()));
     const int n = end - begin, lo = begin + n * r / W, hi = begin + n * (r + 1) / W;
-    return std::vector<WindowRef>(order.begin() + lo, order.begin() + hi);
+    const uint64_t seed =
+        (m_config.train.seed + 1) * 1000003ULL + epoch * 10007ULL + b * 101ULL + (lo - begin);
+    return std::make_pair(std::vector<WindowRef>(order.begin() + lo, order.begin() + hi), seed);
   };
-  auto seed_of = [&](int b) {
-    return (m_config.train.seed + 1) * 1000003ULL + epoch * 10007ULL + b * 101ULL;
+  auto batch_of = [&](int b) {
+    const auto [refs, seed] = slice_of(b);
+    return make_batch(m_train, refs, seed);
   };
 
   EpochRecord rec;
@@ -127,14 +133,11 @@ EpochRecord Trainer::train_epoch(int epoch) {
   long long windows = 0;
   ProgressBar bar(n_batches, "epoch " + std::to_string(epoch), "batch");
   // Sensors of the next batch run in the background while the network trains on this one.
-  std::future<Batch> next =
-      std::async(std::launch::async, [&] { return make_batch(m_train, refs_of(0), seed_of(0)); });
+  std::future<Batch> next = std::async(std::launch::async, [&] { return batch_of(0); });
   for (int b = 0; b < n_batches; ++b) {
     Batch batch = next.get();
-    if (b + 1 < n_batches) {
-      next = std::async(std::launch::async,
-                        [&, b] { return make_batch(m_train, refs_of(b + 1), seed_of(b + 1)); });
-    }
+    if (b + 1 < n_batches)
+      next = std::async(std::launch::async, [&, b] { return batch_of(b + 1); });
     const double lr =
         cosine_warm_restart_lr(epoch + static_cast<double>(b) / n_batches, m_config.train.lr,
                                m_config.train.lr_min, m_config.train.t0_epochs);
