@@ -1,0 +1,199 @@
+/// @file
+/// @brief End to end on a tiny dataset and a tiny untrained model made here: retrieval finds a
+/// training frame's own hand, and `gears eval --baselines --ablations` writes the three report
+/// files with every method row; errors name the dataset and split.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "data/sequence_test_util.hpp"
+#include "gears/data/make_data.hpp"
+#include "gears/data/mirror.hpp"
+#include "gears/eval/baselines.hpp"
+#include "gears/eval/report.hpp"
+#include "gears/nn/checkpoint.hpp"
+#include "nn/reference.hpp"
+
+namespace fs = std::filesystem;
+using namespace gears;
+
+namespace {
+
+fs::path work_dir() {
+  const fs::path d = fs::path(GEARS_BINARY_DIR) / "tmp_eval_tests";
+  fs::create_directories(d);
+  return d;
+}
+
+/// A dataset of four procedural objects (two train, one val, one test), two cheap grasps
+/// each (the hand over the object's top, as in the dataset tests), 12-frame clips, both
+/// hands; each grasp has its lowest vertex 1 mm into the object. Each test makes its own
+/// folder `name` (CTest may run them in parallel processes).
+std::string tiny_dataset(const std::string& name) {
+  const fs::path out = work_dir() / name;
+  fs::remove_all(out);
+  const std::string hand = (work_dir() / (name + "_hand.npz")).string();
+  test::closed_right_hand().save(hand);
+  MakeDataOptions o;
+  o.output = out.string();
+  o.num_objects = 4;
+  o.grasps_per_object = 2;
+  o.seed = 5;
+  o.hand = hand;
+  o.object_resolution = 20;
+  o.objects_per_shard = 2;
+  o.progress = false;
+  o.sequence.approach_frames = 8;
+  o.sequence.carry_frames = 4;
+  o.grasp_source = [](const HandModel& h, const TriangleMesh& object,
+                      const std::string& object_name, int count, uint64_t,
+                      GraspSynthesisStats* stats) {
+    std::vector<StaticGrasp> grasps;
+    for (int i = 0; i < count; ++i) {
+      const Mat3d R = Eigen::AngleAxisd(0.8 * i, Vec3d::UnitZ()).toRotationMatrix() *
+                      Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitX()).toRotationMatrix();
+      StaticGrasp g =
+          test::grasp_from_above(h, object, 0.0f, matrix_to_axis_angle(R).cast<float>());
+      // The lowest hand vertex 1 mm into the top of the object, over its centre, so the
+      // clips' carry frames are in contact.
+      const Points v = test::pose_params(h, g.betas, g.orient, g.pose, g.transl).verts;
+      Eigen::Index low;
+      v.col(2).minCoeff(&low);
+      const Eigen::AlignedBox3f ob = object.bounding_box();
+      g.transl += Vec3(ob.center().x() - v(low, 0), ob.center().y() - v(low, 1),
+                       ob.max().z() - 0.001f - v(low, 2));
+      g.object = name;
+      g.contact_fingers = kThumbBit | kIndexBit | kMiddleBit;
+      grasps.push_back(g);
+    }
+    if (stats) stats->tried += count;
+    return grasps;
+  };
+  make_data(o);
+  return out.string();
+}
+
+/// The nn tests' tiny model, untrained, saved as a checkpoint (10-frame windows).
+std::string tiny_checkpoint(const std::string& name, bool displacement) {
+  ModelConfig c = test::tiny_config();
+  c.cube.surface_samples = 2000;
+  c.local.surface_samples = 500;
+  c.displacement.blocks = 1;
+  c.displacement.enabled = displacement;
+  c.train.window = 10;
+  torch::manual_seed(7);
+  GearsModel model(c);
+  model->eval();
+  const std::string path = (work_dir() / name).string();
+  save_checkpoint(path, model, c);
+  return path;
+}
+
+int run_cli(const std::string& args, std::string* output = nullptr) {
+  const std::string log = (work_dir() / "cli.log").string();
+  const std::string cmd = std::string(GEARS_CLI) + " " + args + " > " + log + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (output) {
+    std::ifstream in(log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *output = ss.str();
+  }
+  return WEXITSTATUS(rc);
+}
+
+}  // namespace
+
+TEST(EvalRetrieval, FindsATrainingFramesOwnHand) {
+  const Dataset ds = Dataset::open(tiny_dataset("data_retrieval"));
+  const HandModel hand = dataset_right_hand(ds);
+  RetrievalOptions o;
+  o.frame_step = 1;
+  o.progress = false;
+  const NearestNeighbourRetrieval nn(ds, "train", hand, o);
+  const std::vector<int> train = ds.sequences("train");
+  ASSERT_FALSE(train.empty());
+  int frames = 0;
+  for (int id : train) frames += ds.entry(id).frames;
+  EXPECT_EQ(nn.size(), frames);
+  // A training clip as the query: every frame's descriptor is in the database, so the
+  // retrieved hand is the clip's own (or its mirror twin's, which is the same right hand).
+  const Sequence clip = right_handed(ds.read(train[1]), hand);
+  TriangleMesh mesh = TriangleMesh::load(ds.mesh_path(train[1]));
+  if (ds.entry(train[1]).side == "left") mesh = mirror_mesh(mesh);
+  const EvalObject object(std::move(mesh), EvalOptions{});
+  const HandMotion got = nn.predict(task_of(clip), object);
+  const HandMotion truth = clip_motion(clip, hand);
+  EXPECT_LT(mpjpe(got.joints, truth.joints), 1e-4);
+  EXPECT_LT((got.verts - truth.verts).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
+TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const std::string data = tiny_dataset("data_cli");
+  const std::string model = tiny_checkpoint("tiny.ckpt", true);
+  const fs::path run = work_dir() / "no_disp_run";
+  fs::create_directories(run);
+  const std::string ablation = tiny_checkpoint("no_disp_run/best.ckpt", false);
+  const fs::path out = work_dir() / "report";
+  fs::remove_all(out);
+  std::string printed;
+  const int rc = run_cli("eval --model " + model + " --data " + data +
+                             " --split test --baselines --ablations " + run.string() +
+                             " --frame-step 2 --max-sequences 2 --no-progress -o " + out.string(),
+                         &printed);
+  ASSERT_EQ(rc, 0) << printed;
+  EXPECT_NE(printed.find("paper Table 1"), std::string::npos) << printed;
+  for (const char* f : {"report.md", "report.csv", "report.json"})
+    ASSERT_TRUE(fs::exists(out / f)) << f;
+
+  std::ifstream in(out / "report.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const EvalReport r = parse_report_json(ss.str(), "report.json");
+  const std::vector<std::string> expected = {"ground truth",       "gears",
+                                             "JointInitNet alone", "relaxed hand",
+                                             "nearest neighbour",  "ablation no_disp_run"};
+  ASSERT_EQ(r.overall.size(), expected.size());
+  const int test_clips = 2;  // --max-sequences
+  for (size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(r.overall[i].method, expected[i]);
+    EXPECT_EQ(r.overall[i].sequences, test_clips) << expected[i];
+    EXPECT_TRUE(std::isfinite(r.overall[i].mpjpe)) << expected[i];
+    EXPECT_TRUE(std::isfinite(r.overall[i].penetration_depth)) << expected[i];
+  }
+  EXPECT_EQ(r.options.frame_step, 2);
+  EXPECT_DOUBLE_EQ(r.overall[0].mpjpe, 0.0);  // the truth against itself
+  EXPECT_GT(r.overall[1].mpjpe, 0.0);
+  EXPECT_GT(r.overall[0].contact_frames, 0);  // the clips' carry frames hold the object
+  EXPECT_DOUBLE_EQ(r.overall[0].contact_iou, 100.0);
+  // The ablation has the same JointInitNet weights (same seed, built first) and no
+  // displacement stage, so synthesis fits the very joints that "JointInitNet alone" fits: the
+  // baseline reproduces the pipeline's own treatment of initial joints.
+  EXPECT_NEAR(r.overall[5].mpjpe, r.overall[2].mpjpe, 1e-3);
+  EXPECT_NEAR(r.overall[5].penetration_depth, r.overall[2].penetration_depth, 1e-3);
+  std::ifstream md(out / "report.md");
+  std::stringstream mds;
+  mds << md.rdbuf();
+  EXPECT_NE(mds.str().find("w/o displacement"), std::string::npos);
+  EXPECT_NE(mds.str().find("Issue 6 checks"), std::string::npos);
+
+  // Errors name what is wrong.
+  std::string err;
+  EXPECT_EQ(run_cli("eval --model " + model + " --data " + data + " --split nope -o " +
+                        (work_dir() / "bad").string(),
+                    &err),
+            2);
+  EXPECT_NE(err.find("split 'nope'"), std::string::npos) << err;
+  EXPECT_EQ(run_cli("eval --model " + model + " --data /nonexistent/dataset -o " +
+                        (work_dir() / "bad").string(),
+                    &err),
+            2);
+  EXPECT_NE(err.find("/nonexistent/dataset"), std::string::npos) << err;
+  EXPECT_EQ(run_cli("eval --help", &err), 0);
+  EXPECT_NE(err.find("--baselines"), std::string::npos);
+}
