@@ -66,7 +66,7 @@ std::string tiny_dataset(const std::string& name) {
       const Eigen::AlignedBox3f ob = object.bounding_box();
       g.transl += Vec3(ob.center().x() - v(low, 0), ob.center().y() - v(low, 1),
                        ob.max().z() - 0.001f - v(low, 2));
-      g.object = name;
+      g.object = object_name;
       g.contact_fingers = kThumbBit | kIndexBit | kMiddleBit;
       grasps.push_back(g);
     }
