@@ -36,13 +36,17 @@ torch::Tensor PointMlpImpl::forward(const torch::Tensor& x) {
 torch::Tensor PointMlpImpl::forward_pooled(const torch::Tensor& x, PointPool pool,
                                            int mask_channel) {
   TORCH_CHECK(x.dim() == 3, "PointMlp::forward_pooled expects [G,K,C], got ", x.sizes());
-  const torch::Tensor h = forward(x);  // [G,K,C]
-  if (pool == PointPool::kMax) return std::get<0>(h.max(1));
+  if (pool == PointPool::kMax) return std::get<0>(forward(x).max(1));
   TORCH_CHECK(mask_channel >= 0 && mask_channel < x.size(2), "PointMlp: bad mask channel");
-  // Masked mean as a batched product [G,1,K]·[G,K,C]; no masked copy of h.
-  const torch::Tensor m = (x.select(2, mask_channel) > 0.5).to(h.scalar_type());  // [G,K]
-  const torch::Tensor sum = torch::bmm(m.unsqueeze(1), h).squeeze(1);             // [G,C]
-  return sum / m.sum(1, /*keepdim=*/true).clamp_min(1.0);
+  // Only the valid points run through the layers (in training most slots are padding: joints
+  // away from the object find few points), then a segment sum back onto their groups.
+  const std::int64_t G = x.size(0), K = x.size(1), C = x.size(2);
+  const torch::Tensor valid = x.select(2, mask_channel) > 0.5;                   // [G,K]
+  const torch::Tensor rows = valid.reshape({-1}).nonzero().squeeze(1);           // [P]
+  const torch::Tensor h = forward(x.reshape({G * K, C}).index_select(0, rows));  // [P,C_out]
+  const torch::Tensor group = torch::div(rows, K, "floor");
+  const torch::Tensor sum = torch::zeros({G, h.size(1)}, h.options()).index_add(0, group, h);
+  return sum / valid.sum(1, /*keepdim=*/true).to(h.scalar_type()).clamp_min(1.0);
 }
 
 torch::Tensor PointMlpImpl::pooled_inference(const torch::Tensor& x_in, PointPool pool,

@@ -11,54 +11,19 @@
 #include "gears/data/mirror.hpp"
 #include "gears/geometry/primitives.hpp"
 #include "gears/hand/default_hand.hpp"
-#include "nn/reference.hpp"
+#include "synth/synth_test_util.hpp"
 
 using namespace gears;
 
-namespace {
-
-Checkpoint tiny_model() {
-  ModelConfig c = test::tiny_config();
-  c.cube.surface_samples = 2000;
-  c.local.surface_samples = 500;
-  c.displacement.blocks = 1;
-  c.train.window = 10;
-  torch::manual_seed(3);
-  Checkpoint ck;
-  ck.config = c;
-  ck.model = GearsModel(c);
-  ck.model->eval();
-  return ck;
-}
-
-/// A wrist passing over a 4 cm sphere that moves slowly along y.
-Sequence task(int T) {
-  Sequence s;
-  s.fps = 30;
-  s.obj_mesh = "sphere";
-  s.obj_transl.resize(T, 3);
-  s.obj_orient = Points::Zero(T, 3);
-  s.wrist_pos.resize(T, 3);
-  s.wrist_orient.resize(T, 3);
-  for (int t = 0; t < T; ++t) {
-    s.obj_transl.row(t) << 0.0f, 0.002f * t, 0.0f;
-    s.wrist_pos.row(t) << 0.07f - 0.001f * t, 0.06f + 0.002f * t, 0.01f;
-    s.wrist_orient.row(t) << 0.1f, 0.0f, 0.02f * t;
-  }
-  return s;
-}
-
-}  // namespace
-
 TEST(Synthesize, FillsEveryFrameAndFitsTheHand) {
-  Checkpoint ck = tiny_model();
+  Checkpoint ck = test::tiny_model();
   const HandModel hand = load_hand_or_default("", "right");
   SynthesisOptions o;
   o.fitting.adam_steps = 20;
   o.fitting.lbfgs_steps = 10;
   o.write_vertices = true;
   SynthesisTimings times;
-  const Sequence out = synthesize(task(37), icosphere(0.04f, 3), ck, hand, o, &times);
+  const Sequence out = synthesize(test::task(37), icosphere(0.04f, 3), ck, hand, o, &times);
   ASSERT_EQ(out.joints.rows(), 37);
   ASSERT_EQ(out.joints_init.rows(), 37);
   ASSERT_EQ(out.hand_pose.rows(), 37);
@@ -73,13 +38,13 @@ TEST(Synthesize, FillsEveryFrameAndFitsTheHand) {
 }
 
 TEST(Synthesize, LeftHandIsTheMirrorOfTheRight) {
-  Checkpoint ck = tiny_model();
+  Checkpoint ck = test::tiny_model();
   const HandModel right = load_hand_or_default("", "right");
   SynthesisOptions o;
   o.fit = false;  // compare the network outputs exactly
   const TriangleMesh sphere = icosphere(0.04f, 3);
-  const Sequence r = synthesize(task(20), sphere, ck, right, o);
-  Sequence left_task = task(20);
+  const Sequence r = synthesize(test::task(20), sphere, ck, right, o);
+  Sequence left_task = test::task(20);
   left_task.side = "left";
   left_task.wrist_pos = mirror_points(left_task.wrist_pos);
   left_task.wrist_orient = mirror_axis_angles(left_task.wrist_orient);
@@ -92,9 +57,9 @@ TEST(Synthesize, LeftHandIsTheMirrorOfTheRight) {
 }
 
 TEST(Synthesize, OutOfReachKeepsTheRelaxedHand) {
-  Checkpoint ck = tiny_model();
+  Checkpoint ck = test::tiny_model();
   const HandModel hand = load_hand_or_default("", "right");
-  Sequence far = task(12);
+  Sequence far = test::task(12);
   far.obj_transl.col(0).array() += 2.0f;  // two metres away
   SynthesisOptions o;
   o.fit = false;
@@ -118,9 +83,9 @@ TEST(Synthesize, OutOfReachKeepsTheRelaxedHand) {
 }
 
 TEST(Synthesize, BadInputIsAClearError) {
-  Checkpoint ck = tiny_model();
+  Checkpoint ck = test::tiny_model();
   const HandModel hand = load_hand_or_default("", "right");
-  Sequence bad = task(10);
+  Sequence bad = test::task(10);
   bad.wrist_pos(4, 1) = NAN;
   try {
     synthesize(bad, icosphere(0.04f, 2), ck, hand);
@@ -128,7 +93,7 @@ TEST(Synthesize, BadInputIsAClearError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("frame 4"), std::string::npos) << e.what();
   }
-  Sequence short_obj = task(10);
+  Sequence short_obj = test::task(10);
   short_obj.obj_transl.conservativeResize(8, 3);
   EXPECT_THROW(synthesize(short_obj, icosphere(0.04f, 2), ck, hand), Error);
 }

@@ -1,0 +1,175 @@
+/// @file
+/// @brief The synthesis stages shared by synthesize() and the streaming Synthesizer.
+#include "pipeline.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "gears/data/mirror.hpp"
+#include "gears/data/sequence_synthesis.hpp"
+#include "gears/hand/pose_hand.hpp"
+
+namespace gears::synth_detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// The relaxed hand's joints in its wrist frame (no object within reach).
+Points relaxed_wrist_joints(const HandModel& hand) {
+  HandPose pose;
+  pose.betas = Eigen::VectorXf::Zero(hand.num_betas());
+  const Eigen::VectorXf mean = mean_hand_pose(hand);
+  for (int k = 0; k < 15; ++k) pose.theta.row(k + 1) = mean.segment<3>(3 * k).transpose();
+  const Points rest = pose_hand(hand, pose).joints;  // zero global pose: wrist frame = rest frame
+  Points out = rest;
+  for (int k = 0; k < 21; ++k) out.row(k) = rest.row(k) - rest.row(0);
+  return out;
+}
+
+}  // namespace
+
+float window_weight(int i, int n) {
+  const float x = (i + 0.5f) / n;
+  return std::max(1e-3f, 1.0f - std::abs(2.0f * x - 1.0f));
+}
+
+Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
+                 const ModelConfig& config, uint64_t seed) {
+  Scene s;
+  s.left = left;
+  s.hand = hand.side == "right" ? hand : hand.mirrored();
+  s.mesh = left ? mirror_mesh(mesh) : mesh;
+  s.surfaces = make_object_surfaces(s.mesh, config, seed + 17);
+  const Points rest = rest_skeleton(s.hand, Eigen::VectorXf::Zero(s.hand.num_betas()));
+  s.rest = torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
+  s.query = std::make_unique<MeshQuery>(s.mesh);
+  s.relaxed = relaxed_wrist_joints(s.hand);
+  return s;
+}
+
+Trajectory scene_trajectory(const Scene& scene, const Points& transl, const Points& orient,
+                            double fps) {
+  return Trajectory::from_arrays(scene.left ? mirror_points(transl) : transl,
+                                 scene.left ? mirror_axis_angles(orient) : orient, fps);
+}
+
+WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory& wrist,
+                         const Trajectory& object, const std::vector<int>& starts, int W,
+                         uint64_t seed, SynthesisTimings& times) {
+  const ModelConfig& config = ckpt.model->config();
+  // Sensors of every window (cube + trajectory), then both network halves batched.
+  auto t0 = Clock::now();
+  std::vector<WindowInputs> windows;
+  for (int s : starts)
+    windows.push_back(prepare_window(wrist, object, scene.surfaces, s, W, config, seed));
+  std::vector<const WindowInputs*> ptrs;
+  for (const WindowInputs& w : windows) ptrs.push_back(&w);
+  times.sensors += since(t0);
+
+  WindowJoints out;
+  torch::NoGradGuard no_grad;  // fitting, later, needs autograd back
+  ckpt.model->eval();
+  const torch::Device device = parse_device(config.device);
+  t0 = Clock::now();
+  const torch::Tensor init =
+      ckpt.model->init_forward(stack_cube(ptrs).to(device), stack_trajectory(ptrs).to(device));
+  times.networks += since(t0);
+  torch::Tensor joints = init;
+  for (int it = 0; it < std::max(1, config.inference.refine_iterations); ++it) {
+    t0 = Clock::now();
+    const LocalSensing sensing = sense_locally(joints, ptrs, scene.rest, config);
+    times.ik_and_local += since(t0);
+    t0 = Clock::now();
+    joints = ckpt.model->refine_forward(sensing, joints);
+    times.networks += since(t0);
+  }
+  for (size_t w = 0; w < windows.size(); ++w) {
+    out.init.push_back(joints_to_world(init[static_cast<int64_t>(w)], windows[w].wrist));
+    out.refined.push_back(joints_to_world(joints[static_cast<int64_t>(w)], windows[w].wrist));
+  }
+  return out;
+}
+
+int relax_out_of_reach(const Scene& scene, const Trajectory& wrist, const Trajectory& object,
+                       int first_frame, double reach, MatrixXfR& joints) {
+  int replaced = 0;
+  for (Eigen::Index r = 0; r < joints.rows(); ++r) {
+    const int t = first_frame + static_cast<int>(r);
+    const Vec3 wrist_in_object = object.poses[t].inverse().apply(wrist.poses[t].t).cast<float>();
+    if (scene.query->unsigned_distance(wrist_in_object) <= reach) continue;
+    for (int k = 0; k < 21; ++k) {
+      const Vec3d local = scene.relaxed.row(k).transpose().cast<double>();
+      joints.block<1, 3>(r, 3 * k) = wrist.poses[t].apply(local).cast<float>().transpose();
+    }
+    ++replaced;
+  }
+  return replaced;
+}
+
+Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int first_frame,
+                               const SynthesisOptions& options, const FitOptions& fitting,
+                               Sequence& out, SynthesisTimings& times) {
+  const HandModel& hand = scene.hand;
+  const bool left = scene.left;
+  const int T = static_cast<int>(out.joints.rows());
+  Eigen::VectorXf betas;
+  if (options.fit) {
+    const auto t0 = Clock::now();
+    const FitResult fit = fit_hand(hand, out.joints, fitting);
+    times.fitting += since(t0);
+    out.joints = fit.joints;
+    out.hand_betas = fit.betas;
+    betas = fit.betas;
+    out.hand_orient = fit.orient;
+    out.hand_pose = fit.pose;
+    out.hand_transl = fit.transl;
+    // The wrist is an input, not a prediction: shift each frame so the fitted wrist joint
+    // sits exactly on it (a translation moves every joint and vertex alike).
+    for (int t = 0; t < T; ++t) {
+      const Eigen::RowVector3f shift =
+          wrist.poses[first_frame + t].t.cast<float>().transpose() - out.joints.block<1, 3>(t, 0);
+      out.hand_transl.row(t) += shift;
+      for (int k = 0; k < 21; ++k) out.joints.block<1, 3>(t, 3 * k) += shift;
+    }
+    if (options.write_vertices) {
+      out.verts.resize(T, 3 * hand.num_verts());
+      for (int t = 0; t < T; ++t) {
+        HandPose p;
+        p.betas = fit.betas;
+        p.theta.row(0) = fit.orient.row(t);
+        for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = fit.pose.block<1, 3>(t, 3 * k);
+        p.transl = out.hand_transl.row(t).transpose();  // with the shift onto the wrist
+        const Points v = pose_hand(hand, p).verts;
+        out.verts.row(t) = Eigen::Map<const Eigen::RowVectorXf>(v.data(), v.size());
+      }
+    }
+  }
+  if (left) {
+    // Back to the left hand: joints and vertices mirror in x; hand parameters convert for the
+    // left model (mirror.hpp).
+    auto mirror_x = [](MatrixXfR& m) {
+      for (Eigen::Index c = 0; c < m.cols(); c += 3) m.col(c) *= -1.0f;
+    };
+    mirror_x(out.joints);
+    mirror_x(out.joints_init);
+    if (out.verts.rows()) mirror_x(out.verts);
+    if (out.has_hand_pose()) {
+      const HandModel left_hand = hand.mirrored();
+      for (int t = 0; t < T; ++t) {
+        const Vec3 tr = out.hand_transl.row(t).transpose();
+        out.hand_transl.row(t) = mirror_transl(tr, out.hand_betas, hand, left_hand).transpose();
+        out.hand_pose.row(t) =
+            mirror_pose(Eigen::VectorXf(out.hand_pose.row(t).transpose())).transpose();
+      }
+      out.hand_orient = mirror_axis_angles(out.hand_orient);
+    }
+  }
+  return betas;
+}
+
+}  // namespace gears::synth_detail

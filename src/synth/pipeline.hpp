@@ -1,0 +1,63 @@
+/// @file
+/// @brief The stages of synthesis shared by the offline synthesize() and the streaming
+/// Synthesizer: a task made right-handed, the networks over windows, window blending, the
+/// out-of-reach rule, and fitting + conversion back to the task's hand.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "gears/core/sequence.hpp"
+#include "gears/core/trajectory.hpp"
+#include "gears/geometry/mesh_query.hpp"
+#include "gears/nn/sensing.hpp"
+#include "gears/synth/synthesize.hpp"
+
+namespace gears::synth_detail {
+
+/// What every window of one task shares, in the right-handed frame the network works in
+/// (a left task is mirrored in x, DESIGN §3).
+struct Scene {
+  bool left = false;
+  HandModel hand;     ///< right hand
+  TriangleMesh mesh;  ///< template frame, mirrored for a left task
+  ObjectSurfaces surfaces;
+  torch::Tensor rest;                ///< [21,3] rest skeleton the IK aligns to
+  std::unique_ptr<MeshQuery> query;  ///< distance to the object, for the out-of-reach rule
+  Points relaxed;                    ///< 21 by 3: the relaxed hand's joints in the wrist frame
+};
+
+Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
+                 const ModelConfig& config, uint64_t seed);
+
+/// A wrist or object trajectory given in the task's frame, in the scene's (right-handed) frame.
+Trajectory scene_trajectory(const Scene& scene, const Points& transl, const Points& orient,
+                            double fps);
+
+/// World joints (#W by 63 each) of the windows starting at `starts`, W frames long: the
+/// JointInitNet joints and the refined ones. Frames past the trajectories' end repeat the last.
+struct WindowJoints {
+  std::vector<MatrixXfR> init, refined;
+};
+WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory& wrist,
+                         const Trajectory& object, const std::vector<int>& starts, int W,
+                         uint64_t seed, SynthesisTimings& times);
+
+/// Blending weight of frame i in a window of n frames (a triangle, never zero).
+float window_weight(int i, int n);
+
+/// Replaces the joints of frames whose wrist is farther than `reach` from the object by the
+/// relaxed hand. Rows of `joints` are frames first_frame, first_frame + 1, … of the
+/// trajectories. Returns how many frames it replaced.
+int relax_out_of_reach(const Scene& scene, const Trajectory& wrist, const Trajectory& object,
+                       int first_frame, double reach, MatrixXfR& joints);
+
+/// Fits the hand to out.joints (when options.fit), puts the fitted wrist on the input wrist,
+/// adds vertices when asked, and converts back to a left hand for a left task. `out` holds
+/// the frames first_frame… of `wrist` (scene frame) with joints and joints_init filled.
+/// Returns the fitted shape (empty without fitting).
+Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int first_frame,
+                               const SynthesisOptions& options, const FitOptions& fitting,
+                               Sequence& out, SynthesisTimings& times);
+
+}  // namespace gears::synth_detail

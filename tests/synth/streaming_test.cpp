@@ -1,0 +1,109 @@
+/// @file
+/// @brief Streaming synthesis: frames one at a time give offline synthesis's joints, every
+/// frame exactly once, within the stated latency.
+#include "gears/synth/streaming.hpp"
+
+#include <gtest/gtest.h>
+
+#include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
+#include "gears/geometry/primitives.hpp"
+#include "gears/hand/default_hand.hpp"
+#include "synth/synth_test_util.hpp"
+
+using namespace gears;
+
+namespace {
+
+RigidTransform pose_at(const Points& pos, const Points& aa, int t) {
+  return {axis_angle_to_matrix(Vec3d(aa.row(t).transpose().cast<double>())),
+          Vec3d(pos.row(t).transpose().cast<double>())};
+}
+
+/// Streams `task` frame by frame; checks the latency bound on the way.
+Sequence stream(const Sequence& task, const TriangleMesh& mesh, Checkpoint& ck,
+                const HandModel& hand, const SynthesisOptions& o) {
+  StreamingSynthesizer s(mesh, ck, hand, task.side, task.fps, o);
+  Sequence all;
+  auto append = [&](const Sequence& part) {
+    auto cat = [](MatrixXfR& a, const MatrixXfR& b) {
+      if (b.rows() == 0) return;
+      MatrixXfR c(a.rows() + b.rows(), b.cols());
+      if (a.rows()) c.topRows(a.rows()) = a;
+      c.bottomRows(b.rows()) = b;
+      a = c;
+    };
+    cat(all.joints, part.joints);
+    cat(all.joints_init, part.joints_init);
+    cat(all.hand_pose, part.hand_pose);
+  };
+  for (int t = 0; t < task.num_frames(); ++t) {
+    append(s.push(pose_at(task.wrist_pos, task.wrist_orient, t),
+                  pose_at(task.obj_transl, task.obj_orient, t)));
+    EXPECT_EQ(s.frames_out(), all.joints.rows());
+    EXPECT_GE(s.frames_out(), t + 1 - s.latency_frames()) << "frame " << t << " came too late";
+  }
+  append(s.finish());
+  EXPECT_EQ(s.frames_out(), task.num_frames());
+  return all;
+}
+
+}  // namespace
+
+TEST(Streaming, EqualsOfflineSynthesisFrameByFrame) {
+  Checkpoint ck = test::tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  const TriangleMesh sphere = icosphere(0.04f, 3);
+  SynthesisOptions o;
+  o.fit = false;  // fitting runs per chunk when streaming: compare the network joints
+  for (const char* side : {"right", "left"}) {
+    for (int T : {7, 37, 64}) {  // shorter than a window, a tail window, several windows
+      Sequence task = test::task(T);
+      task.side = side;
+      const Sequence offline = synthesize(task, sphere, ck, hand, o);
+      const Sequence streamed = stream(task, sphere, ck, hand, o);
+      ASSERT_EQ(streamed.joints.rows(), T) << side << " T=" << T;
+      EXPECT_LT((streamed.joints - offline.joints).cwiseAbs().maxCoeff(), 1e-5f)
+          << side << " T=" << T;
+      EXPECT_LT((streamed.joints_init - offline.joints_init).cwiseAbs().maxCoeff(), 1e-5f)
+          << side << " T=" << T;
+    }
+  }
+}
+
+TEST(Streaming, FitsEachChunkAndKeepsTheWristOnItsInput) {
+  Checkpoint ck = test::tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  SynthesisOptions o;
+  o.fitting.adam_steps = 10;
+  o.fitting.lbfgs_steps = 5;
+  const Sequence task = test::task(40);
+  StreamingSynthesizer s(icosphere(0.04f, 3), ck, hand, "right", 30, o);
+  int rows = 0;
+  auto check = [&](const Sequence& part) {
+    ASSERT_EQ(part.hand_pose.rows(), part.joints.rows());
+    for (Eigen::Index r = 0; r < part.joints.rows(); ++r, ++rows)
+      EXPECT_LT((part.joints.block<1, 3>(r, 0) - task.wrist_pos.row(rows)).norm(), 1e-5f) << rows;
+  };
+  for (int t = 0; t < task.num_frames(); ++t)
+    check(s.push(pose_at(task.wrist_pos, task.wrist_orient, t),
+                 pose_at(task.obj_transl, task.obj_orient, t)));
+  check(s.finish());
+  EXPECT_EQ(rows, 40);
+  EXPECT_THROW(s.push(RigidTransform{}, RigidTransform{}), Error);
+}
+
+TEST(Streaming, BadFramesAreClearErrors) {
+  Checkpoint ck = test::tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  StreamingSynthesizer s(icosphere(0.04f, 3), ck, hand, "right", 30, {});
+  RigidTransform bad;
+  bad.R(0, 0) = 2.0;
+  try {
+    s.push(bad, RigidTransform{});
+    FAIL() << "a non-rotation was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 0"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(StreamingSynthesizer(icosphere(0.04f, 3), ck, hand, "middle", 30, {}), Error);
+}
