@@ -173,9 +173,12 @@ std::string report_markdown(const EvalReport& report) {
   o << "# gears eval\n\n"
     << "Dataset `" << report.dataset << "`, split `" << report.split << "`. Voxel pitch "
     << fixed(report.options.voxel_pitch * 1e3, 1) << " mm, contact threshold "
-    << fixed(report.options.contact_threshold * 1e3, 1) << " mm, mesh metrics on every "
-    << report.options.frame_step << (report.options.frame_step == 1 ? "" : "th")
-    << " frame. Every figure is a mean over all frames pooled (sequences weighted by their "
+    << fixed(report.options.contact_threshold * 1e3, 1) << " mm, mesh metrics (PD, IV, C-IoU, "
+    << "contact ratio) on "
+    << (report.options.frame_step == 1
+            ? std::string("every frame")
+            : "frames 0, k, 2k, … (k = " + std::to_string(report.options.frame_step) + ")")
+    << ". Every figure is a mean over all frames pooled (sequences weighted by their "
        "frames); C-IoU over the frames whose ground truth has contact. The last row is the "
        "paper's figure for GEARS on GRAB (Table 1), for scale only: other data, other hand "
        "model.\n\n";
