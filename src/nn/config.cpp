@@ -111,135 +111,125 @@ class Reader {
   std::set<std::string> m_seen;
 };
 
+/// Reading through a Reader: each section must hold only known keys.
+class ReadVisitor {
+ public:
+  explicit ReadVisitor(Reader& r) : m_r(r) {}
+  template <typename T>
+  void field(const std::string& key, T& v) {
+    m_r.read(key, v);
+  }
+  template <typename F>
+  void section(const std::string& key, F&& f) {
+    Reader child = m_r.child(key);
+    ReadVisitor v(child);
+    f(v);
+    child.finish();
+  }
+
+ private:
+  Reader& m_r;
+};
+
+/// Writing into a JSON object.
+class WriteVisitor {
+ public:
+  explicit WriteVisitor(json& j) : m_j(j) {}
+  template <typename T>
+  void field(const std::string& key, T& v) {
+    m_j[key] = v;
+  }
+  template <typename F>
+  void section(const std::string& key, F&& f) {
+    WriteVisitor v(m_j[key]);
+    f(v);
+  }
+
+ private:
+  json& m_j;
+};
+
+/// Every key of a configuration file (docs/CONFIG.md), in file order: the one list that both
+/// reading and writing follow, so the two cannot drift apart.
+template <typename V>
+void visit_config(V& root, ModelConfig& c) {
+  root.field("name", c.name);
+  root.field("device", c.device);
+  root.section("sensors", [&](V& s) {
+    s.section("cube", [&](V& r) {
+      r.field("side", c.cube.side);
+      r.field("offset", c.cube.offset);
+      r.field("points", c.cube.num_points);
+      r.field("surface_samples", c.cube.surface_samples);
+    });
+    s.section("trajectory", [&](V& r) {
+      r.field("samples", c.trajectory.samples);
+      r.field("step", c.trajectory.step);
+      r.field("fps", c.trajectory.fps);
+    });
+    s.section("local", [&](V& r) {
+      r.field("radius", c.local.radius);
+      r.field("max_points", c.local.max_points);
+      r.field("surface_samples", c.local.surface_samples);
+    });
+  });
+  root.section("model", [&](V& m) {
+    m.section("joint_init", [&](V& r) {
+      r.field("encoder", c.joint_init.encoder_hidden);
+      r.field("object_feature", c.joint_init.object_feature);
+      r.field("head", c.joint_init.head_hidden);
+      r.field("dropout", c.joint_init.dropout);
+    });
+    m.section("local_net", [&](V& r) {
+      r.field("hidden", c.local_net.hidden);
+      r.field("out", c.local_net.out);
+      r.field("embed_hidden", c.local_net.embed_hidden);
+      r.field("embed_out", c.local_net.embed_out);
+    });
+    m.section("displacement", [&](V& r) {
+      r.field("enabled", c.displacement.enabled);
+      r.field("mixer", c.displacement.mixer);
+      r.field("blocks", c.displacement.blocks);
+      r.field("heads", c.displacement.heads);
+      r.field("ffn", c.displacement.ffn);
+      r.field("dropout", c.displacement.dropout);
+    });
+  });
+  root.section("train", [&](V& r) {
+    r.field("window", c.train.window);
+    r.field("stride", c.train.stride);
+    r.field("batch", c.train.batch);
+    r.field("lr", c.train.lr);
+    r.field("lr_min", c.train.lr_min);
+    r.field("t0_epochs", c.train.t0_epochs);
+    r.field("epochs", c.train.epochs);
+    r.field("weight_decay", c.train.weight_decay);
+    r.field("init_weight", c.train.init_weight);
+    r.field("disp_weight", c.train.disp_weight);
+    r.field("seed", c.train.seed);
+  });
+  root.section("data", [&](V& r) { r.field("use_synthetic", c.data.use_synthetic); });
+  root.section("inference",
+               [&](V& r) { r.field("refine_iterations", c.inference.refine_iterations); });
+}
+
 }  // namespace
 
 ModelConfig model_config_from_json(const json& j, const std::string& source) {
   ModelConfig c;
   Reader root(j, "", source);
-  root.read("name", c.name);
-  root.read("device", c.device);
-  {
-    Reader s = root.child("sensors");
-    {
-      Reader r = s.child("cube");
-      r.read("side", c.cube.side);
-      r.read("offset", c.cube.offset);
-      r.read("points", c.cube.num_points);
-      r.read("surface_samples", c.cube.surface_samples);
-      r.finish();
-    }
-    {
-      Reader r = s.child("trajectory");
-      r.read("samples", c.trajectory.samples);
-      r.read("step", c.trajectory.step);
-      r.read("fps", c.trajectory.fps);
-      r.finish();
-    }
-    {
-      Reader r = s.child("local");
-      r.read("radius", c.local.radius);
-      r.read("max_points", c.local.max_points);
-      r.read("surface_samples", c.local.surface_samples);
-      r.finish();
-    }
-    s.finish();
-  }
-  {
-    Reader m = root.child("model");
-    {
-      Reader r = m.child("joint_init");
-      r.read("encoder", c.joint_init.encoder_hidden);
-      r.read("object_feature", c.joint_init.object_feature);
-      r.read("head", c.joint_init.head_hidden);
-      r.read("dropout", c.joint_init.dropout);
-      r.finish();
-    }
-    {
-      Reader r = m.child("local_net");
-      r.read("hidden", c.local_net.hidden);
-      r.read("out", c.local_net.out);
-      r.read("embed_hidden", c.local_net.embed_hidden);
-      r.read("embed_out", c.local_net.embed_out);
-      r.finish();
-    }
-    {
-      Reader r = m.child("displacement");
-      r.read("enabled", c.displacement.enabled);
-      r.read("mixer", c.displacement.mixer);
-      r.read("blocks", c.displacement.blocks);
-      r.read("heads", c.displacement.heads);
-      r.read("ffn", c.displacement.ffn);
-      r.read("dropout", c.displacement.dropout);
-      r.finish();
-    }
-    m.finish();
-  }
-  {
-    Reader r = root.child("train");
-    r.read("window", c.train.window);
-    r.read("stride", c.train.stride);
-    r.read("batch", c.train.batch);
-    r.read("lr", c.train.lr);
-    r.read("lr_min", c.train.lr_min);
-    r.read("t0_epochs", c.train.t0_epochs);
-    r.read("epochs", c.train.epochs);
-    r.read("weight_decay", c.train.weight_decay);
-    r.read("init_weight", c.train.init_weight);
-    r.read("disp_weight", c.train.disp_weight);
-    r.read("seed", c.train.seed);
-    r.finish();
-  }
-  {
-    Reader r = root.child("data");
-    r.read("use_synthetic", c.data.use_synthetic);
-    r.finish();
-  }
-  {
-    Reader r = root.child("inference");
-    r.read("refine_iterations", c.inference.refine_iterations);
-    r.finish();
-  }
+  ReadVisitor v(root);
+  visit_config(v, c);
   root.finish();
   validate(c, source);
   return c;
 }
 
-json model_config_to_json(const ModelConfig& c) {
-  json j;
-  j["name"] = c.name;
-  j["device"] = c.device;
-  j["sensors"]["cube"] = {
-      {"side", c.cube.side}, {"offset", c.cube.offset}, {"points", c.cube.num_points}};
-  j["sensors"]["trajectory"] = {
-      {"samples", c.trajectory.samples}, {"step", c.trajectory.step}, {"fps", c.trajectory.fps}};
-  j["sensors"]["local"] = {{"radius", c.local.radius},
-                           {"max_points", c.local.max_points},
-                           {"surface_samples", c.local.surface_samples}};
-  j["model"]["joint_init"] = {{"encoder", c.joint_init.encoder_hidden},
-                              {"object_feature", c.joint_init.object_feature},
-                              {"head", c.joint_init.head_hidden},
-                              {"dropout", c.joint_init.dropout}};
-  j["model"]["local_net"] = {{"hidden", c.local_net.hidden},
-                             {"out", c.local_net.out},
-                             {"embed_hidden", c.local_net.embed_hidden},
-                             {"embed_out", c.local_net.embed_out}};
-  j["model"]["displacement"] = {
-      {"enabled", c.displacement.enabled}, {"mixer", c.displacement.mixer},
-      {"blocks", c.displacement.blocks},   {"heads", c.displacement.heads},
-      {"ffn", c.displacement.ffn},         {"dropout", c.displacement.dropout}};
-  j["train"] = {{"window", c.train.window},
-                {"stride", c.train.stride},
-                {"batch", c.train.batch},
-                {"lr", c.train.lr},
-                {"lr_min", c.train.lr_min},
-                {"t0_epochs", c.train.t0_epochs},
-                {"epochs", c.train.epochs},
-                {"weight_decay", c.train.weight_decay},
-                {"init_weight", c.train.init_weight},
-                {"disp_weight", c.train.disp_weight},
-                {"seed", c.train.seed}};
-  j["data"] = {{"use_synthetic", c.data.use_synthetic}};
-  j["inference"] = {{"refine_iterations", c.inference.refine_iterations}};
+json model_config_to_json(const ModelConfig& config) {
+  ModelConfig c = config;
+  json j = json::object();
+  WriteVisitor v(j);
+  visit_config(v, c);
   return j;
 }
 

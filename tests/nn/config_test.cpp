@@ -52,11 +52,61 @@ TEST(ModelConfig, PaperConfigHasDesignSizes) {
 
 TEST(ModelConfig, CpuSmallParsesAndIsSmaller) {
   const ModelConfig c = load_model_config(GEARS_SOURCE_DIR "/configs/cpu-small.json");
-  EXPECT_EQ(c.cube.num_points, 512);
-  EXPECT_EQ(c.local.max_points, 64);
-  EXPECT_EQ(c.d_model(), 128);
+  EXPECT_EQ(c.cube.num_points, 256);
+  EXPECT_EQ(c.local.max_points, 32);
+  EXPECT_EQ(c.d_model(), 64);
   EXPECT_EQ(c.displacement.heads, 2);
-  EXPECT_EQ(c.displacement.ffn, 256);
+  EXPECT_EQ(c.displacement.ffn, 128);
+  const ModelConfig paper = load_model_config(GEARS_SOURCE_DIR "/configs/paper.json");
+  EXPECT_LT(c.cube.num_points, paper.cube.num_points);
+  EXPECT_LT(c.d_model(), paper.d_model());
+}
+
+TEST(ModelConfig, EveryKeySurvivesTheJsonRoundTrip) {
+  // Change every setting away from its default; writing and reading must keep each one.
+  ModelConfig c;
+  c.name = "x";
+  c.cube.side = 0.3;
+  c.cube.offset = {0.01, 0.02, 0.03};
+  c.cube.num_points = 7;
+  c.cube.surface_samples = 1234;
+  c.trajectory.samples = 5;
+  c.trajectory.step = 2;
+  c.trajectory.fps = 60;
+  c.local.radius = 0.01;
+  c.local.max_points = 9;
+  c.local.surface_samples = 321;
+  c.joint_init.encoder_hidden = {8};
+  c.joint_init.object_feature = 12;
+  c.joint_init.head_hidden = {16, 8};
+  c.joint_init.dropout = 0.2;
+  c.local_net.hidden = {4, 8};
+  c.local_net.out = 12;
+  c.local_net.embed_hidden = {};
+  c.local_net.embed_out = 12;
+  c.displacement.enabled = false;
+  c.displacement.mixer = "fc";
+  c.displacement.blocks = 3;
+  c.displacement.heads = 3;
+  c.displacement.ffn = 10;
+  c.displacement.dropout = 0.3;
+  c.train.window = 11;
+  c.train.stride = 4;
+  c.train.batch = 3;
+  c.train.lr = 0.1;
+  c.train.lr_min = 0.01;
+  c.train.t0_epochs = 2;
+  c.train.epochs = 5;
+  c.train.weight_decay = 0.5;
+  c.train.init_weight = 0.25;
+  c.train.disp_weight = 0.75;
+  c.train.seed = 42;
+  c.data.use_synthetic = false;
+  c.inference.refine_iterations = 2;
+  const nlohmann::json j = model_config_to_json(c);
+  EXPECT_EQ(j, model_config_to_json(model_config_from_json(j, "round trip")));
+  EXPECT_NE(j, model_config_to_json(ModelConfig()));
+  EXPECT_EQ(model_config_from_json(j, "round trip").cube.surface_samples, 1234);
 }
 
 TEST(ModelConfig, JsonRoundTripAndPartialFiles) {
