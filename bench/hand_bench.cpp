@@ -64,27 +64,30 @@ void BM_PoseTorch(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseTorch)->Arg(64)->Unit(benchmark::kMillisecond);
 
-void BM_PoseTorchForwardBackward(benchmark::State& state) {
+/// Forward + backward of `output(hand, betas, theta, transl)` over a batch of random poses.
+template <typename Output>
+void forward_backward(benchmark::State& state, Output output) {
   set_threads();
   const int B = static_cast<int>(state.range(0));
   TorchHand th(hand());
   const auto betas = (0.4 * torch::randn({B, hand().num_betas()})).requires_grad_();
   const auto theta = (0.4 * torch::randn({B, 16, 3})).requires_grad_();
   const auto transl = (0.1 * torch::randn({B, 3})).requires_grad_();
-  for (auto _ : state) th->forward(betas, theta, transl).verts.sum().backward();
+  for (auto _ : state) output(th, betas, theta, transl).sum().backward();
   state.SetItemsProcessed(state.iterations() * B);
+}
+
+void BM_PoseTorchForwardBackward(benchmark::State& state) {
+  forward_backward(state, [](TorchHand& th, const auto& b, const auto& t, const auto& x) {
+    return th->forward(b, t, x).verts;
+  });
 }
 BENCHMARK(BM_PoseTorchForwardBackward)->Arg(64)->Unit(benchmark::kMillisecond);
 
 void BM_JointsTorchForwardBackward(benchmark::State& state) {
-  set_threads();
-  const int B = static_cast<int>(state.range(0));
-  TorchHand th(hand());
-  const auto betas = (0.4 * torch::randn({B, hand().num_betas()})).requires_grad_();
-  const auto theta = (0.4 * torch::randn({B, 16, 3})).requires_grad_();
-  const auto transl = (0.1 * torch::randn({B, 3})).requires_grad_();
-  for (auto _ : state) th->joints(betas, theta, transl).sum().backward();
-  state.SetItemsProcessed(state.iterations() * B);
+  forward_backward(state, [](TorchHand& th, const auto& b, const auto& t, const auto& x) {
+    return th->joints(b, t, x);
+  });
 }
 BENCHMARK(BM_JointsTorchForwardBackward)->Arg(120)->Unit(benchmark::kMillisecond);
 

@@ -12,73 +12,10 @@
 #include <utility>
 
 #include "gears/core/error.hpp"
+#include "geometry/geometry_test_util.hpp"
 
 namespace gears {
 namespace {
-
-struct Topology {
-  int bad_edges = 0;       // edges not in exactly two faces
-  int same_direction = 0;  // edges both faces walk the same way (orientation flips)
-  int bad_vertices = 0;    // vertices whose faces do not form one fan (pinched)
-  int euler = 0;           // V − E + F
-  int components = 0;
-};
-
-Topology topology(const Points& V, const Faces& F) {
-  Topology t;
-  std::map<std::pair<int, int>, int> directed;
-  for (int f = 0; f < F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) ++directed[{F(f, c), F(f, (c + 1) % 3)}];
-  std::map<std::pair<int, int>, int> undirected;
-  for (const auto& [e, n] : directed) {
-    if (n > 1) t.same_direction += n - 1;
-    undirected[{std::min(e.first, e.second), std::max(e.first, e.second)}] += n;
-  }
-  for (const auto& [e, n] : undirected)
-    if (n != 2) ++t.bad_edges;
-  t.euler =
-      static_cast<int>(V.rows()) - static_cast<int>(undirected.size()) + static_cast<int>(F.rows());
-  // Vertex link: the opposite edges of a vertex's faces must chain into a single cycle.
-  std::vector<std::map<int, int>> link(V.rows());
-  for (int f = 0; f < F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) link[F(f, c)][F(f, (c + 1) % 3)] = F(f, (c + 2) % 3);
-  for (int v = 0; v < V.rows(); ++v) {
-    if (link[v].empty()) continue;
-    int steps = 0, a = link[v].begin()->first;
-    const int start = a;
-    do {
-      auto it = link[v].find(a);
-      if (it == link[v].end()) break;
-      a = it->second;
-      ++steps;
-    } while (a != start && steps <= static_cast<int>(link[v].size()));
-    if (a != start || steps != static_cast<int>(link[v].size())) ++t.bad_vertices;
-  }
-  // Components by union-find over faces.
-  std::vector<int> parent(V.rows());
-  for (int v = 0; v < V.rows(); ++v) parent[v] = v;
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (int f = 0; f < F.rows(); ++f)
-    for (int c = 1; c < 3; ++c) parent[find(F(f, 0))] = find(F(f, c));
-  std::set<int> roots;
-  for (int f = 0; f < F.rows(); ++f) roots.insert(find(F(f, 0)));
-  t.components = static_cast<int>(roots.size());
-  return t;
-}
-
-double signed_volume(const Points& V, const Faces& F) {
-  double vol = 0;
-  for (int f = 0; f < F.rows(); ++f) {
-    const Vec3d a = V.row(F(f, 0)).cast<double>().transpose();
-    const Vec3d b = V.row(F(f, 1)).cast<double>().transpose();
-    const Vec3d c = V.row(F(f, 2)).cast<double>().transpose();
-    vol += a.dot(b.cross(c)) / 6.0;
-  }
-  return vol;
-}
 
 template <typename Field>
 ScalarGrid sample(Field field, int n, float lo, float hi) {
@@ -104,7 +41,7 @@ TEST(MarchingCubes, SphereIsClosedOutwardGenusZeroAndAccurate) {
   Faces F;
   marching_cubes(g, V, F);
   ASSERT_GT(F.rows(), 1000);
-  const Topology t = topology(V, F);
+  const test::Topology t = test::topology(static_cast<int>(V.rows()), F);
   EXPECT_EQ(t.bad_edges, 0);
   EXPECT_EQ(t.same_direction, 0);
   EXPECT_EQ(t.bad_vertices, 0);
@@ -112,7 +49,7 @@ TEST(MarchingCubes, SphereIsClosedOutwardGenusZeroAndAccurate) {
   EXPECT_EQ(t.components, 1);
   for (int v = 0; v < V.rows(); ++v) EXPECT_NEAR(V.row(v).norm(), r, 0.01f) << v;
   const double exact = 4.0 / 3.0 * M_PI * r * r * r;
-  EXPECT_NEAR(signed_volume(V, F), exact, 0.01 * exact);  // positive: normals point out
+  EXPECT_NEAR(test::signed_volume(V, F), exact, 0.01 * exact);  // positive: normals point out
 }
 
 TEST(MarchingCubes, TorusHasEulerZero) {
@@ -124,13 +61,13 @@ TEST(MarchingCubes, TorusHasEulerZero) {
   Points V;
   Faces F;
   marching_cubes(sample(torus, 48, -1.0f, 1.0f), V, F);
-  const Topology t = topology(V, F);
+  const test::Topology t = test::topology(static_cast<int>(V.rows()), F);
   EXPECT_EQ(t.bad_edges, 0);
   EXPECT_EQ(t.same_direction, 0);
   EXPECT_EQ(t.bad_vertices, 0);
   EXPECT_EQ(t.euler, 0);
   const double exact = 2.0 * M_PI * M_PI * R * r * r;
-  EXPECT_NEAR(signed_volume(V, F), exact, 0.02 * exact);
+  EXPECT_NEAR(test::signed_volume(V, F), exact, 0.02 * exact);
 }
 
 TEST(MarchingCubes, RandomFieldsWithAmbiguousCasesStayManifold) {
@@ -153,12 +90,12 @@ TEST(MarchingCubes, RandomFieldsWithAmbiguousCasesStayManifold) {
     Points V;
     Faces F;
     marching_cubes(g, V, F);
-    const Topology t = topology(V, F);
+    const test::Topology t = test::topology(static_cast<int>(V.rows()), F);
     EXPECT_EQ(t.bad_edges, 0) << trial;
     EXPECT_EQ(t.same_direction, 0) << trial;
     EXPECT_EQ(t.bad_vertices, 0) << trial;
     // Each closed component bounds positive volume, so the total does too.
-    EXPECT_GT(signed_volume(V, F), 0.0) << trial;
+    EXPECT_GT(test::signed_volume(V, F), 0.0) << trial;
     // Euler characteristic of a closed orientable surface is even, ≤ 2 per component.
     EXPECT_EQ(t.euler % 2, 0) << trial;
     EXPECT_LE(t.euler, 2 * t.components) << trial;
@@ -173,7 +110,7 @@ TEST(MarchingCubes, InsideOutFieldFlipsOrientation) {
   // iso shifts the level set: radius 0.6 at iso = 0.1.
   marching_cubes(sample(field, 20, -1.0f, 1.0f), V2, F2, 0.1f);
   EXPECT_NEAR(V2.rowwise().norm().mean(), 0.6f, 0.01f);
-  EXPECT_GT(signed_volume(V2, F2), signed_volume(V1, F1));
+  EXPECT_GT(test::signed_volume(V2, F2), test::signed_volume(V1, F1));
 }
 
 TEST(MarchingCubes, EmptyAndBadGrids) {

@@ -1,6 +1,7 @@
 /// @file
 /// @brief MeshQuery: closest point against brute force, inside test on a holed sphere, rays.
 #include "gears/geometry/mesh_query.hpp"
+#include "geometry/geometry_test_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,13 +13,6 @@
 using namespace gears;
 
 namespace {
-
-Points random_points(int n, std::mt19937& rng, float scale) {
-  std::uniform_real_distribution<float> u(-scale, scale);
-  Points p(n, 3);
-  for (int i = 0; i < n; ++i) p.row(i) << u(rng), u(rng), u(rng);
-  return p;
-}
 
 /// Minimum over every face: the reference for closest_point.
 double brute_distance(const TriangleMesh& m, const Vec3& p) {
@@ -49,7 +43,7 @@ TEST(MeshQuery, ClosestPointMatchesBruteForce) {
       RigidTransform::from_axis_angle(Vec3d(0.1, 0.2, 0.3), Vec3d(0.01, -0.02, 0.03)));
   const MeshQuery q(m);
   std::mt19937 rng(2);
-  const Points pts = random_points(500, rng, 0.1f);
+  const Points pts = test::random_points(500, rng, 0.1f);
   const ClosestPoints batch = q.closest_point_batch(pts);
   for (int i = 0; i < pts.rows(); ++i) {
     const Vec3 p = pts.row(i).transpose();
@@ -85,7 +79,7 @@ TEST(MeshQuery, InsideTestSurvivesASmallHole) {
   ASSERT_EQ(m.open_edge_count(), 3);
   const MeshQuery q(m);
   std::mt19937 rng(4);
-  const Points pts = random_points(4000, rng, 1.5f * r);
+  const Points pts = test::random_points(4000, rng, 1.5f * r);
   const auto inside = q.is_inside_batch(pts);
   int checked = 0, wrong = 0;
   for (int i = 0; i < pts.rows(); ++i) {
@@ -129,7 +123,7 @@ TEST(MeshQuery, SignedDistanceOnSphere) {
   const float r = 0.05f;
   const MeshQuery q(icosphere(r, 4));
   std::mt19937 rng(8);
-  const Points pts = random_points(300, rng, 0.1f);
+  const Points pts = test::random_points(300, rng, 0.1f);
   const Eigen::VectorXf sd = q.signed_distance_batch(pts);
   for (int i = 0; i < pts.rows(); ++i) {
     EXPECT_NEAR(sd[i], pts.row(i).norm() - r, 3e-4f);  // polyhedral vs true sphere

@@ -1,6 +1,7 @@
 /// @file
 /// @brief PointIndex against brute force over many sizes and radii, including the empty case.
 #include "gears/geometry/point_index.hpp"
+#include "geometry/geometry_test_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,13 +15,6 @@
 using namespace gears;
 
 namespace {
-
-Points random_points(int n, std::mt19937& rng, float scale) {
-  std::uniform_real_distribution<float> u(-scale, scale);
-  Points p(n, 3);
-  for (int i = 0; i < n; ++i) p.row(i) << u(rng), u(rng), u(rng);
-  return p;
-}
 
 /// Squared distance summed axis by axis in float, the same arithmetic as the KD-tree's.
 float sq_dist(const Points& p, int i, const Vec3& q) {
@@ -57,14 +51,14 @@ void expect_same(const Neighbours& got, const std::vector<std::pair<float, int>>
 TEST(PointIndex, MatchesBruteForceOverSizesAndRadii) {
   std::mt19937 rng(3);
   for (const int n : {0, 1, 7, 1000, 20000}) {
-    const Points pts = random_points(n, rng, 0.05f);
+    const Points pts = test::random_points(n, rng, 0.05f);
     const PointIndex index(pts);
     ASSERT_EQ(index.size(), n);
     std::uniform_real_distribution<float> ur(0.0f, 0.04f);
     std::uniform_int_distribution<int> uk(1, 300);
     const int queries = n > 5000 ? 40 : 100;
     for (int t = 0; t < queries; ++t) {
-      const Vec3 q = random_points(1, rng, 0.06f).row(0).transpose();
+      const Vec3 q = test::random_points(1, rng, 0.06f).row(0).transpose();
       const float r = ur(rng);
       const int k = uk(rng);
       expect_same(index.radius_query(q, r, k), brute(pts, q, r * r, k));
@@ -76,9 +70,9 @@ TEST(PointIndex, MatchesBruteForceOverSizesAndRadii) {
 
 TEST(PointIndex, BatchedMatchesSingle) {
   std::mt19937 rng(5);
-  const Points pts = random_points(4000, rng, 0.05f);
+  const Points pts = test::random_points(4000, rng, 0.05f);
   const PointIndex index(pts);
-  const Points queries = random_points(300, rng, 0.05f);  // enough to use two threads
+  const Points queries = test::random_points(300, rng, 0.05f);  // enough to use two threads
   const NeighbourTable ball = index.radius_query_batch(queries, 0.025f, 300);
   const NeighbourTable nn = index.knn_batch(queries, 9);
   ASSERT_EQ(ball.indices.rows(), 300);
@@ -135,7 +129,7 @@ TEST(PointIndex, EmptyIndexAndEdgeArguments) {
   EXPECT_TRUE((t.indices.array() == -1).all());
 
   std::mt19937 rng(1);
-  const PointIndex index(random_points(10, rng, 1.0f));
+  const PointIndex index(test::random_points(10, rng, 1.0f));
   EXPECT_EQ(index.knn(Vec3(0, 0, 0), 50).size(), 10);  // k > N gives all N
   EXPECT_EQ(index.knn(Vec3(0, 0, 0), 0).size(), 0);
   EXPECT_EQ(index.radius_query(Vec3(0, 0, 0), 10.0f, 0).size(), 0);

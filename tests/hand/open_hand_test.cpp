@@ -19,6 +19,7 @@
 
 #include "gears/core/error.hpp"
 #include "gears/hand/pose_hand.hpp"
+#include "geometry/geometry_test_util.hpp"
 
 namespace gears {
 namespace {
@@ -44,61 +45,6 @@ std::vector<char> file_bytes(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-struct Topology {
-  int bad_edges = 0, same_direction = 0, bad_vertices = 0, euler = 0, components = 0;
-};
-
-Topology topology(int num_verts, const Faces& F) {
-  Topology t;
-  std::map<std::pair<int, int>, int> directed;
-  for (int f = 0; f < F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) ++directed[{F(f, c), F(f, (c + 1) % 3)}];
-  std::map<std::pair<int, int>, int> undirected;
-  for (const auto& [e, n] : directed) {
-    t.same_direction += n - 1;
-    undirected[{std::min(e.first, e.second), std::max(e.first, e.second)}] += n;
-  }
-  for (const auto& [e, n] : undirected) t.bad_edges += n != 2;
-  t.euler = num_verts - static_cast<int>(undirected.size()) + static_cast<int>(F.rows());
-  std::vector<std::map<int, int>> link(num_verts);
-  for (int f = 0; f < F.rows(); ++f)
-    for (int c = 0; c < 3; ++c) link[F(f, c)][F(f, (c + 1) % 3)] = F(f, (c + 2) % 3);
-  std::vector<int> parent(num_verts);
-  for (int v = 0; v < num_verts; ++v) parent[v] = v;
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (int v = 0; v < num_verts; ++v) {
-    if (link[v].empty()) {
-      ++t.bad_vertices;  // unused vertex
-      continue;
-    }
-    int a = link[v].begin()->first, steps = 0;
-    const int start = a;
-    do {
-      auto it = link[v].find(a);
-      if (it == link[v].end()) break;
-      a = it->second;
-    } while (++steps <= static_cast<int>(link[v].size()) && a != start);
-    t.bad_vertices += a != start || steps != static_cast<int>(link[v].size());
-    for (const auto& [u, w] : link[v]) parent[find(u)] = find(v);
-  }
-  std::set<int> roots;
-  for (int v = 0; v < num_verts; ++v) roots.insert(find(v));
-  t.components = static_cast<int>(roots.size());
-  return t;
-}
-
-double volume(const Points& V, const Faces& F) {
-  double vol = 0;
-  for (int f = 0; f < F.rows(); ++f)
-    vol += V.row(F(f, 0)).cast<double>().dot(
-               V.row(F(f, 1)).cast<double>().cross(V.row(F(f, 2)).cast<double>())) /
-           6.0;
-  return vol;
-}
-
 Eigen::VectorXf random_betas(std::mt19937& rng) {
   std::normal_distribution<float> n(0.0f, 1.0f);
   Eigen::VectorXf b(kOpenHandBetas);
@@ -110,14 +56,15 @@ TEST(OpenHand, SurfaceIsAClosedOutwardManifoldSphereWithinBudget) {
   const HandModel& m = hand("right");
   EXPECT_GE(m.num_verts(), 1000);
   EXPECT_LE(m.num_verts(), 3000);
-  const Topology t = topology(m.num_verts(), m.faces);
+  const test::Topology t = test::topology(m.num_verts(), m.faces);
   EXPECT_EQ(t.bad_edges, 0);       // every edge in exactly two faces: no open edges
   EXPECT_EQ(t.same_direction, 0);  // consistently oriented
-  EXPECT_EQ(t.bad_vertices, 0);    // no pinched or unused vertices
+  EXPECT_EQ(t.bad_vertices, 0);    // no pinched vertices
+  EXPECT_EQ(t.unused_vertices, 0);
   EXPECT_EQ(t.euler, 2);
   EXPECT_EQ(t.components, 1);
   // Outward: positive volume, and hand-sized (a slender adult hand; measured ≈ 260 cm³).
-  const double vol = volume(m.v_template, m.faces);
+  const double vol = test::signed_volume(m.v_template, m.faces);
   EXPECT_GT(vol, 200e-6);
   EXPECT_LT(vol, 600e-6);
 }
@@ -296,7 +243,7 @@ TEST(OpenHand, LeftIsTheMirrorOfRight) {
   EXPECT_LT((open_hand_joints(lo, b) - expect).cwiseAbs().maxCoeff(), 1e-7f);
   EXPECT_LT((rest_skeleton(l, b).topRows(kNumSkinJoints) - expect).rowwise().norm().maxCoeff(),
             1e-3f);
-  EXPECT_GT(volume(l.v_template, l.faces), 0.0);  // still outward
+  EXPECT_GT(test::signed_volume(l.v_template, l.faces), 0.0);  // still outward
 }
 
 TEST(OpenHand, ShippedAssetsAreRegeneratedByteForByte) {
@@ -417,7 +364,8 @@ TEST(OpenHand, FlatHandAndFistKeepFingersApart) {
   }
   // Topology is the model's, and skinning keeps the surface from folding: the posed mesh
   // still bounds positive volume close to the rest volume.
-  const double v0 = volume(m.v_template, m.faces), v1 = volume(closed.verts, m.faces);
+  const double v0 = test::signed_volume(m.v_template, m.faces),
+               v1 = test::signed_volume(closed.verts, m.faces);
   EXPECT_GT(v1, 0.8 * v0);
   EXPECT_LT(v1, 1.1 * v0);
   std::cout << "[ sanity ] interpenetration flat " << 1000 * flat_depth << " mm, fist "
