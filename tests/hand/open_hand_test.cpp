@@ -251,8 +251,9 @@ TEST(OpenHand, ShippedAssetsAreRegeneratedByteForByte) {
   std::filesystem::create_directories(tmp);
   for (const std::string side : {"right", "left"}) {
     const std::string shipped = asset("open_" + side + ".npz");
-    if (!std::getenv("GEARS_UPDATE_ASSETS"))
+    if (!std::getenv("GEARS_UPDATE_ASSETS")) {
       ASSERT_TRUE(std::filesystem::exists(shipped)) << shipped;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     OpenHandOptions o;
     o.side = side;
