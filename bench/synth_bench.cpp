@@ -25,18 +25,23 @@ using namespace gears;
 
 namespace {
 
-Checkpoint& model() {
-  static Checkpoint ck = [] {
+/// 0: the shipped model (an untrained cpu-small model of the same size when it is absent);
+/// 1: an untrained model at the paper's sizes (configs/paper.json), for the timing only.
+Checkpoint& model(int which = 0) {
+  static Checkpoint ck[2];
+  if (!ck[which].model) {
     const std::string shipped =
         (std::filesystem::path(assets_dir()) / "models/gears-cpu-small.ckpt").string();
-    if (std::filesystem::exists(shipped)) return load_checkpoint(shipped);
-    Checkpoint c;
-    c.config = load_model_config(std::string(GEARS_SOURCE_DIR) + "/configs/cpu-small.json");
-    torch::manual_seed(0);
-    c.model = GearsModel(c.config);
-    return c;
-  }();
-  return ck;
+    if (which == 0 && std::filesystem::exists(shipped)) {
+      ck[which] = load_checkpoint(shipped);
+    } else {
+      ck[which].config = load_model_config(std::string(GEARS_SOURCE_DIR) + "/configs/" +
+                                           (which == 0 ? "cpu-small.json" : "paper.json"));
+      torch::manual_seed(0);
+      ck[which].model = GearsModel(ck[which].config);
+    }
+  }
+  return ck[which];
 }
 
 const TriangleMesh& mug() {
@@ -70,13 +75,15 @@ Sequence reach_and_carry() {
   return s;
 }
 
+/// Argument: 0 the shipped model, 1 paper sizes.
 void BM_Synthesize120Frames(benchmark::State& state) {
   const HandModel hand = load_hand_or_default("", "right");
   const Sequence task = reach_and_carry();
+  Checkpoint& ck = model(static_cast<int>(state.range(0)));
   SynthesisTimings sum;
   for (auto _ : state) {
     SynthesisTimings t;
-    const Sequence out = synthesize(task, mug(), model(), hand, {}, &t);
+    const Sequence out = synthesize(task, mug(), ck, hand, {}, &t);
     benchmark::DoNotOptimize(out.joints.data());
     sum.sensors += t.sensors, sum.networks += t.networks, sum.ik_and_local += t.ik_and_local;
     sum.fitting += t.fitting, sum.total += t.total;
@@ -87,6 +94,8 @@ void BM_Synthesize120Frames(benchmark::State& state) {
   state.counters["ik_local_ms"] = 1e3 * sum.ik_and_local / n;
   state.counters["fitting_ms"] = 1e3 * sum.fitting / n;
   state.counters["total_ms"] = 1e3 * sum.total / n;
+  // Windows of the default 30 frames with 15 overlap over 120 frames: 7.
+  state.counters["networks_ms_per_window"] = 1e3 * sum.networks / n / 7;
 }
 
 /// Streaming: mean time per pushed frame (finish included) and the look-ahead in frames.
@@ -116,7 +125,12 @@ void BM_StreamingPerFrame(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Synthesize120Frames)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Synthesize120Frames)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseRealTime();
 BENCHMARK(BM_StreamingPerFrame)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 int main(int argc, char** argv) {
