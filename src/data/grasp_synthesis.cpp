@@ -8,10 +8,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "gears/core/error.hpp"
 #include "gears/core/rotation.hpp"
+#include "gears/data/sequence_synthesis.hpp"
 #include "gears/geometry/mesh_query.hpp"
 #include "gears/geometry/sample_surface.hpp"
 #include "grasp_synthesis_internal.hpp"
@@ -140,9 +142,11 @@ Mat3 approach_rotation(const Vec3& n, float roll) {
   return R;
 }
 
+/// One start drawn at random; `lowest` is the z of its lowest vertex (object frame).
 GraspInit sample_init(const HandModel& hand, const detail::GraspHandInfo& info,
                       const SurfaceSamples& surface, const std::vector<int>& usable,
-                      const GraspSynthesisOptions& o, std::mt19937_64& rng, bool& precision) {
+                      const GraspSynthesisOptions& o, std::mt19937_64& rng, bool& precision,
+                      float& lowest) {
   GraspInit in;
   precision = uniform(rng) < o.precision_fraction;
   in.power = !precision;
@@ -215,7 +219,42 @@ GraspInit sample_init(const HandModel& hand, const detail::GraspHandInfo& info,
     offset = uniform(rng, 0.005f, 0.025f);
   }
   in.transl = p + offset * n - in.rotation * (anchor - wrist) - wrist;
+  // World vertex = R (v − wrist) + wrist + transl = R (v − anchor) + p + offset n.
+  const Vec3 shift = p + offset * n - in.rotation * anchor;
+  lowest = ((posed.verts * in.rotation.transpose()).col(2).array() + shift.z()).minCoeff();
   return in;
+}
+
+/// A start whose hand is wholly support_margin above the support plane: the first of up to
+/// support_tries draws that is, else the highest of them (the energy's support term then
+/// lifts it).
+GraspInit sample_supported_init(const HandModel& hand, const detail::GraspHandInfo& info,
+                                const SurfaceSamples& surface, const std::vector<int>& usable,
+                                const GraspSynthesisOptions& o, float support_z,
+                                std::mt19937_64& rng, bool& precision) {
+  GraspInit best;
+  float best_low = -std::numeric_limits<float>::infinity();
+  const int tries = std::isfinite(support_z) ? std::max(1, o.support_tries) : 1;
+  for (int k = 0; k < tries; ++k) {
+    bool p = false;
+    float low = 0;
+    GraspInit in = sample_init(hand, info, surface, usable, o, rng, p, low);
+    if (k == 0 || low > best_low) best = std::move(in), best_low = low, precision = p;
+    if (best_low >= support_z + o.support_margin) break;
+  }
+  return best;
+}
+
+/// Lowest vertex z of the reach's noise-free start: the hand in `reach_pose`, `reach` metres
+/// behind the grasp along the negative palm normal (what SequenceSynthesizer starts from).
+/// +∞ when reach is 0 (no start check).
+float reach_start_lowest(const HandModel& hand, const StaticGrasp& g,
+                         const Eigen::VectorXf& reach_pose, float reach) {
+  if (reach <= 0) return std::numeric_limits<float>::infinity();
+  StaticGrasp start = g;
+  start.pose = reach_pose;
+  start.transl = g.transl - reach * palm_normal(g.orient);
+  return pose_hand(hand, grasp_hand_pose(start)).verts.col(2).minCoeff();
 }
 
 }  // namespace
@@ -230,6 +269,11 @@ HandPose grasp_hand_pose(const StaticGrasp& grasp) {
       Eigen::Map<const Eigen::Matrix<float, 15, 3, Eigen::RowMajor>>(grasp.pose.data());
   hp.transl = grasp.transl;
   return hp;
+}
+
+float support_plane_z(const TriangleMesh& object) {
+  GEARS_CHECK(object.vertices.rows() > 0, "support plane: the object has no vertices");
+  return object.vertices.col(2).minCoeff();
 }
 
 float grasp_distance(const HandModel& hand, const StaticGrasp& a, const StaticGrasp& b) {
@@ -259,8 +303,11 @@ std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const Triangle
   const float pitch =
       options.sdf_pitch > 0 ? options.sdf_pitch : std::clamp(extent / 32.0f, 0.0025f, 0.005f);
   const SdfGrid grid = SdfGrid::build(query, pitch, 0.01f);
-  detail::GraspOptimizer optimizer(hand, info, grid, options);
+  const float support_z =
+      options.support_plane ? support_plane_z(object) : -std::numeric_limits<float>::infinity();
+  detail::GraspOptimizer optimizer(hand, info, grid, options, support_z);
 
+  const Eigen::VectorXf reach_pose = mean_hand_pose(hand);
   const SurfaceSamples surface = sample_surface(object, 4096, seed);
   std::vector<int> usable;
   for (int i = 0; i < surface.points.rows(); ++i)
@@ -275,7 +322,7 @@ std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const Triangle
     std::vector<char> precision(inits.size());
     for (size_t i = 0; i < inits.size(); ++i) {
       bool p = false;
-      inits[i] = sample_init(hand, info, surface, usable, options, rng, p);
+      inits[i] = sample_supported_init(hand, info, surface, usable, options, support_z, rng, p);
       precision[i] = p;
     }
     const auto t0 = Clock::now();
@@ -302,6 +349,12 @@ std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const Triangle
           ++st.rejected_contacts;
         else
           ++st.rejected_volume;
+        continue;
+      }
+      if (posed.verts.col(2).minCoeff() < support_z + options.support_clearance ||
+          reach_start_lowest(hand, g, reach_pose, options.reach_distance) <
+              support_z + options.support_clearance) {
+        ++st.rejected_support;
         continue;
       }
       ++st.accepted;

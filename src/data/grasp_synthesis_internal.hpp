@@ -52,8 +52,9 @@ struct GraspResult {
 /// Optimises batches of candidates against one object's SDF grid (Adam, two stages).
 class GraspOptimizer {
  public:
+  /// `support_z`: height of the support plane (−∞: none).
   GraspOptimizer(const HandModel& hand, const GraspHandInfo& info, const SdfGrid& sdf,
-                 const GraspSynthesisOptions& options);
+                 const GraspSynthesisOptions& options, float support_z);
   ~GraspOptimizer();
   std::vector<GraspResult> run(const std::vector<GraspInit>& inits);
 

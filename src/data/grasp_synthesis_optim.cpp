@@ -4,10 +4,13 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <set>
 
 #include "gears/core/error.hpp"
 #include "gears/core/rotation.hpp"
+#include "gears/data/sequence_synthesis.hpp"
 #include "gears/hand/torch_hand.hpp"
 #include "grasp_synthesis_internal.hpp"
 
@@ -76,6 +79,8 @@ struct GraspOptimizer::Impl {
   torch::Tensor lo, hi;              ///< [3] first and last node positions
   torch::Tensor mean_pose;           ///< [45]
   torch::Tensor limit_lo, limit_hi;  ///< [45] or undefined
+  float support_z = -std::numeric_limits<float>::infinity();
+  torch::Tensor reach_pose;  ///< [45] the pose sequence synthesis starts the reach in
 
   /// Channels of `grid` at points [M, 3] → [M, C]; outside the grid box the value at the
   /// clamped point (SdfGrid's extension: the distance to the box is added by the caller).
@@ -97,10 +102,12 @@ struct GraspOptimizer::Impl {
 };
 
 GraspOptimizer::GraspOptimizer(const HandModel& hand, const GraspHandInfo& info,
-                               const SdfGrid& grid, const GraspSynthesisOptions& options)
+                               const SdfGrid& grid, const GraspSynthesisOptions& options,
+                               float support_z)
     : m_impl(std::make_unique<Impl>()) {
   Impl& m = *m_impl;
   m.options = options;
+  m.support_z = support_z;
   std::vector<int> rows;
   m.hand = TorchHand(reduced_hand(hand, info.sample, rows));
   m.sample_rows = long_tensor(rows);
@@ -148,6 +155,8 @@ GraspOptimizer::GraspOptimizer(const HandModel& hand, const GraspHandInfo& info,
   const Vec3 hi = lo + grid.pitch() * (d.array() - 1).cast<float>().matrix();
   m.lo = torch::tensor({lo.x(), lo.y(), lo.z()});
   m.hi = torch::tensor({hi.x(), hi.y(), hi.z()});
+  Eigen::VectorXf rp = mean_hand_pose(hand);
+  m.reach_pose = torch::from_blob(rp.data(), {45}, torch::kFloat32).clone();
   Eigen::VectorXf mp = info.mean_pose;
   m.mean_pose = torch::from_blob(mp.data(), {45}, torch::kFloat32).clone();
   if (hand.has_joint_limits()) {
@@ -189,6 +198,16 @@ std::vector<GraspResult> GraspOptimizer::run(const std::vector<GraspInit>& inits
   const auto zeros3 = torch::zeros({B, 1, 3});
   const auto no_transl = torch::zeros({B, 3});
   const GraspEnergyWeights& w = m.options.weights;
+  // The start of the reach that sequence synthesis makes from this grasp: the hand in the
+  // mean pose, reach_distance back along the palm normal (−R·ŷ). Its vertices in the hand
+  // frame do not depend on the optimised pose, so they are posed once.
+  const bool start_term = std::isfinite(m.support_z) && m.options.reach_distance > 0;
+  torch::Tensor start_local;
+  if (start_term) {
+    torch::NoGradGuard no_grad;
+    const auto theta0 = torch::cat({zeros3, m.reach_pose.view({1, 15, 3}).expand({B, 15, 3})}, 1);
+    start_local = m.hand->forward(betas, theta0, no_transl).verts.index_select(1, m.sample_rows);
+  }
   const int64_t K = m.cand_k;
   const auto pad_big = (m.cand_pad * 1.0).unsqueeze(0);  // +1 m on padding slots
 
@@ -242,6 +261,19 @@ std::vector<GraspResult> GraspOptimizer::run(const std::vector<GraspInit>& inits
     const auto stab = (c.unsqueeze(-1) * n).sum(1).pow(2).sum(-1) / (c.sum(1) + 1e-3).pow(2);
 
     auto e = w.contact * contact + w.penetration * pen + w.stability * stab;
+    // The table: every sampled vertex support_margin above the plane the object rests on, and
+    // the reach's start start_clearance above it (a grasp whose palm faces up starts under
+    // the table).
+    if (std::isfinite(m.support_z))
+      e = e + w.support * torch::relu(m.support_z + m.options.support_margin - world.select(2, 2))
+                              .pow(2)
+                              .sum(1);
+    if (start_term) {
+      const auto back = m.options.reach_distance * R.select(2, 1);  // −reach · palm normal
+      const auto z0 = ((start_local - J0).matmul(R.transpose(1, 2)) + J0 + (t + back).unsqueeze(1))
+                          .select(2, 2);
+      e = e + w.support * torch::relu(m.support_z + m.options.start_clearance - z0).pow(2).sum(1);
+    }
     e = e + w.pose_prior * (P - m.mean_pose).pow(2).sum(1);
     if (m.limit_lo.defined())
       e = e + w.joint_limits *

@@ -205,7 +205,11 @@ json grasp_options_json(const GraspSynthesisOptions& g) {
           {"sdf_pitch", g.sdf_pitch},
           {"sample_vertices", g.sample_vertices},
           {"dedup_distance", g.dedup_distance},
-          {"min_approach_z", g.min_approach_z}};
+          {"min_approach_z", g.min_approach_z},
+          {"support_plane", g.support_plane},
+          {"support_margin", g.support_margin},
+          {"support_clearance", g.support_clearance},
+          {"start_clearance", g.start_clearance}};
 }
 
 json object_json(const DatasetObject& o) {
@@ -421,6 +425,9 @@ void make_shard(Run& r, int k, MakeDataSummary& sum, ProgressBar* bar) {
       } else {
         GraspSynthesisOptions go = o.grasp;
         go.count = o.grasps_per_object;
+        // The reach these grasps' sequences start from must clear the table too.
+        go.reach_distance = static_cast<float>((o.sequence.approach_frames - 1) *
+                                               o.sequence.reach_speed / o.sequence.fps);
         grasps = synthesize_grasps(r.right, mesh, name, go, gseed, {}, &gs);
       }
       candidates += gs.tried;

@@ -11,6 +11,7 @@
 #include "gears/core/rotation.hpp"
 #include "gears/data/grasp_synthesis.hpp"
 #include "gears/data/object_mesh.hpp"
+#include "gears/data/sequence_synthesis.hpp"
 #include "gears/geometry/voxelize.hpp"
 #include "gears/hand/open_hand.hpp"
 
@@ -151,6 +152,60 @@ TEST(GraspSynthesis, DeterministicForASeed) {
   }
   EXPECT_EQ(s1.tried, s2.tried);
   EXPECT_LE(s1.tried, 12);
+}
+
+// The object rests on its lowest point (sequence synthesis puts it on the table): no hand
+// vertex below that plane, neither at the grasp nor at the reach's noise-free start, and so
+// the sequences made from the grasps pass the table check.
+TEST(GraspSynthesis, HandStaysAboveTheSupportPlane) {
+  const Synthesised& s = sphere_grasps();
+  ASSERT_GE(s.grasps.size(), 3u);
+  const HandModel& hand = open_hand();
+  const float plane = s.object.mesh.vertices.col(2).minCoeff();
+  EXPECT_NEAR(plane, 0.0f, 1e-3f);  // the procedural sphere rests on z = 0
+  EXPECT_EQ(support_plane_z(s.object.mesh), plane);
+  const GraspSynthesisOptions o;
+  for (const StaticGrasp& g : s.grasps) {
+    const PosedHand posed = pose_hand(hand, grasp_hand_pose(g));
+    EXPECT_GE(posed.verts.col(2).minCoeff(), plane + o.support_clearance);
+    StaticGrasp start = g;
+    start.pose = mean_hand_pose(hand);
+    start.transl = g.transl - o.reach_distance * palm_normal(g.orient);
+    EXPECT_GE(pose_hand(hand, grasp_hand_pose(start)).verts.col(2).minCoeff(), plane);
+  }
+  SequenceSynthesisOptions so;
+  so.carry_frames = 10;
+  const SequenceSynthesizer synth(hand, s.object.mesh, so);
+  for (size_t i = 0; i < 3; ++i) {
+    const SynthesizedSequence r = synth.synthesize(s.grasps[i], "sphere.obj", 40 + i);
+    EXPECT_NE(r.reject, SequenceReject::kBelowTable) << "grasp " << i << ": " << r.min_hand_z;
+  }
+}
+
+// The plane is the object's own lowest point, wherever the template puts it: a box lifted by
+// 10 cm is grasped from above z = 0.1, and with the plane off the same seed goes below it.
+TEST(GraspSynthesis, SupportPlaneFollowsTheObject) {
+  torch::set_num_threads(2);
+  ProceduralObject box = make_procedural_object(ObjectKind::kBox, 0.06, 3, 32);
+  box.mesh.vertices.col(2).array() += 0.1f;
+  GraspSynthesisOptions o = small_options(100);
+  o.batch_size = 12;
+  o.stage2_steps = 80;
+  GraspSynthesisStats st;
+  const auto grasps = synthesize_grasps(open_hand(), box.mesh, box.name, o, 3, {}, &st);
+  ASSERT_GE(grasps.size(), 2u) << "tried " << st.tried << ", too deep " << st.rejected_penetration
+                               << ", contacts " << st.rejected_contacts << ", support "
+                               << st.rejected_support;
+  for (const StaticGrasp& g : grasps)
+    EXPECT_GE(pose_hand(open_hand(), grasp_hand_pose(g)).verts.col(2).minCoeff(), 0.1f);
+  EXPECT_EQ(st.tried, st.accepted + st.rejected_penetration + st.rejected_contacts +
+                          st.rejected_volume + st.rejected_support);
+  o.support_plane = false;
+  o.min_approach_z = -1.0f;
+  float lowest = 1.0f;
+  for (const StaticGrasp& g : synthesize_grasps(open_hand(), box.mesh, box.name, o, 3))
+    lowest = std::min(lowest, pose_hand(open_hand(), grasp_hand_pose(g)).verts.col(2).minCoeff());
+  EXPECT_LT(lowest, 0.1f);
 }
 
 TEST(GraspSynthesis, RejectsBadInput) {

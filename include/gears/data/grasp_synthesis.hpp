@@ -24,6 +24,7 @@ struct GraspEnergyWeights {
   float joint_limits = 10.0f;  ///< Σ squared excess beyond the hand's joint limits
   float pose_prior = 0.02f;    ///< Σ squared difference to the relaxed mean pose
   float stability = 0.05f;     ///< |Σ c_i n_i|² / (Σ c_i)², contact normals that cancel
+  float support = 300.0f;      ///< Σ relu(plane + support_margin − z)² over the sample vertices
 };
 
 /// Settings of synthesize_grasps. Every field has a sensible default.
@@ -38,7 +39,21 @@ struct GraspSynthesisOptions {
   float sdf_pitch = 0.0f;           ///< SDF grid spacing (m); 0 picks extent / 48 in [1.5, 4] mm
   int sample_vertices = 700;        ///< hand vertices in the penetration term (exact check later)
   float dedup_distance = 0.01f;     ///< m, mean joint distance under which grasps are duplicates
-  float min_approach_z = -0.3f;     ///< approach normals with a lower z are not sampled (table)
+  /// Approach directions (outward surface normals at the sampled contact point) with a lower
+  /// z are not sampled: a reach from below the horizontal starts under the table.
+  float min_approach_z = 0.0f;
+  /// The object rests on its lowest point along z, as sequence synthesis places it on the
+  /// table: no sampled start, no optimised vertex and no accepted grasp goes below that plane.
+  bool support_plane = true;
+  float support_margin = 0.004f;     ///< m, clearance above the plane kept by the energy term
+  float support_clearance = 0.001f;  ///< m, lowest hand vertex of an accepted grasp above it
+  int support_tries = 16;            ///< start draws per candidate to find one above the plane
+  /// m, how far behind the grasp sequence synthesis starts the reach, along the negative palm
+  /// normal in the mean pose ((approach_frames − 1) · reach_speed / fps); that start hand is
+  /// kept start_clearance above the plane by the energy and support_clearance by the
+  /// acceptance rule. 0: no start check.
+  float reach_distance = 0.29f;
+  float start_clearance = 0.015f;  ///< m
   GraspEnergyWeights weights;
   GraspQualityOptions quality;
   GraspAcceptance acceptance;
@@ -55,16 +70,22 @@ struct GraspSynthesisStats {
   int rejected_penetration = 0;  ///< failed the penetration-depth bound
   int rejected_contacts = 0;     ///< too few fingers touching, or not the thumb
   int rejected_volume = 0;       ///< failed only the intersection-volume bound
+  int rejected_support = 0;      ///< met the rest but had a hand vertex below the support plane
   double optimise_seconds = 0;   ///< time in the LibTorch optimisation
   double check_seconds = 0;      ///< time in the exact checks
 };
 
+/// The support plane's height: the object's lowest vertex z (the template frame's z is the
+/// resting up axis; SequenceSynthesizer puts this point on the table).
+float support_plane_z(const TriangleMesh& object);
+
 /// Synthesises up to options.count distinct grasps of `object` (a closed mesh in its template
 /// frame, metres) with `hand` (a right hand). Power grasps (all fingers and the palm) and
 /// precision grasps (the thumb and 2–3 fingertips) from approach directions over the object's
-/// surface; each kept grasp meets options.acceptance when measured on the final hand mesh and
-/// carries its quality figures. Deterministic for a seed at a fixed torch thread count.
-/// Throws gears::Error for an empty object or a left hand.
+/// surface; each kept grasp meets options.acceptance when measured on the final hand mesh,
+/// keeps every hand vertex (and, reach_distance > 0, the reach's noise-free start) above the
+/// support plane when support_plane is set, and carries its quality figures. Deterministic for a
+/// seed at a fixed torch thread count. Throws gears::Error for an empty object or a left hand.
 std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const TriangleMesh& object,
                                            const std::string& name,
                                            const GraspSynthesisOptions& options, uint64_t seed,
