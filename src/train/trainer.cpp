@@ -134,8 +134,14 @@ EpochRecord Trainer::train_epoch(int epoch) {
   ProgressBar bar(n_batches, "epoch " + std::to_string(epoch), "batch");
   // Sensors of the next batch run in the background while the network trains on this one.
   std::future<Batch> next = std::async(std::launch::async, [&] { return batch_of(0); });
+  using Clock = std::chrono::steady_clock;
+  auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
   for (int b = 0; b < n_batches; ++b) {
+    auto t_wait = Clock::now();
     Batch batch = next.get();
+    rec.sensor_wait_seconds += seconds_since(t_wait);
     if (b + 1 < n_batches)
       next = std::async(std::launch::async, [&, b] { return batch_of(b + 1); });
     const double lr =
@@ -146,8 +152,11 @@ EpochRecord Trainer::train_epoch(int epoch) {
 
     GearsOutput out;
     out.init = m_model->init_forward(batch.cube, batch.trajectory);
-    out.refined = m_model->refine_forward(
-        sense_locally(out.init.detach(), batch.pointers(), m_rest_skeleton, m_config), out.init);
+    const auto t_sense = Clock::now();
+    const LocalSensing sensing =
+        sense_locally(out.init.detach(), batch.pointers(), m_rest_skeleton, m_config);
+    rec.local_sensing_seconds += seconds_since(t_sense);
+    out.refined = m_model->refine_forward(sensing, out.init);
     const GearsLoss loss = m_model->loss(out, batch.gt);
     m_optimizer->zero_grad();
     loss.total.backward();
@@ -223,7 +232,11 @@ std::vector<EpochRecord> Trainer::run() {
       log_info("epoch " + std::to_string(epoch) + ": loss " + std::to_string(rec.train_loss) +
                ", val MPJPE " + std::to_string(1e3 * rec.val_mpjpe) + " mm (init " +
                std::to_string(1e3 * rec.val_init_mpjpe) + " mm), " +
-               std::to_string(static_cast<int>(rec.windows_per_second)) + " windows/s");
+               std::to_string(static_cast<int>(rec.windows_per_second)) + " windows/s (" +
+               std::to_string(static_cast<int>(100 * rec.sensor_wait_seconds / rec.seconds)) +
+               " % waiting for sensors, " +
+               std::to_string(static_cast<int>(100 * rec.local_sensing_seconds / rec.seconds)) +
+               " % local sensing)");
       nlohmann::json meta = {{"epoch", epoch},
                              {"step", m_step},
                              {"val_mpjpe_mm", 1e3 * rec.val_mpjpe},

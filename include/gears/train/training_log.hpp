@@ -20,6 +20,10 @@ struct EpochRecord {
   double val_mpjpe = 0;         ///< m
   double windows_per_second = 0;
   double seconds = 0;  ///< wall time of the epoch
+  /// Of `seconds`: waiting for the background batch (cube + trajectory sensors) and the
+  /// joint-local sensing between the two network halves (IK + ball queries); the rest is
+  /// the networks and the optimiser. Not stored in the CSV.
+  double sensor_wait_seconds = 0, local_sensing_seconds = 0;
 };
 
 /// Writes records as CSV with a header row (atomically).
