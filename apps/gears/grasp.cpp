@@ -1,6 +1,7 @@
 /// @file
-/// @brief `gears grasp MESH -o grasps.npz`: static grasps of one object (issue 4), for
-/// debugging the data engine and for users who want grasps of their own objects.
+/// @brief `gears grasp MESH|--kind K -o grasps.npz`: static grasps of one object (issue 4)
+/// into a static grasp file (docs/DATA.md), for debugging the data engine, for demo scenes
+/// and for users who want grasps of their own objects.
 #include <torch/torch.h>
 
 #include <filesystem>
@@ -11,9 +12,10 @@
 #include "gears/core/log.hpp"
 #include "gears/core/progress.hpp"
 #include "gears/data/grasp_synthesis.hpp"
+#include "gears/data/make_data.hpp"
+#include "gears/data/object_mesh.hpp"
 #include "gears/hand/hand_model.hpp"
 #include "gears/io/mesh_io.hpp"
-#include "gears/io/npz.hpp"
 
 namespace gears::cli {
 
@@ -22,20 +24,31 @@ namespace {
 void add_grasp_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "grasp", "Synthesise static grasps of one object (right hand, object frame) into an npz");
-  static std::string mesh_path, output, hand_path, unit = "m";
+  static std::string mesh_path, output, hand_path, unit = "m", kind;
   static int count = 32, threads = 2, batch = 64, max_batches = 16;
-  static uint64_t seed = 0;
+  static uint64_t seed = 0, object_seed = 0;
+  static double size = 0.1;
+  static float betas_std = 0.0f;
   cmd->add_option("MESH", mesh_path, "object mesh (obj, ply, stl, off, glb; closed)")
-      ->required()
       ->check(CLI::ExistingFile);
+  cmd->add_option("--kind", kind,
+                  "instead of MESH, a procedural object of this kind (box, sphere, cylinder, "
+                  "capsule, ellipsoid, torus, cone, superquadric, mug, bottle, hammer, pan), "
+                  "written next to the output as <output>.obj");
+  cmd->add_option("--size", size, "largest extent of the --kind object, m")->capture_default_str();
+  cmd->add_option("--object-seed", object_seed, "proportions of the --kind object")
+      ->capture_default_str();
   cmd->add_option("-o,--output", output,
-                  "grasps.npz: betas (K,S), orient (K,3), pose (K,45), transl (K,3), "
-                  "penetration_depth (K) m, intersection_volume (K) m³, contact_fingers (K) "
-                  "bits thumb..pinky, stability (K), precision (K) 1 = precision grasp")
+                  "grasps.npz (the static grasp file of docs/DATA.md): betas (K,S), orient "
+                  "(K,3), pose (K,45), transl (K,3), obj_mesh, object, side, penetration_depth "
+                  "(K) m, intersection_volume (K) m³, contact_fingers (K) bits thumb..pinky, "
+                  "stability (K), type (K) power/precision")
       ->required();
   cmd->add_option("--count", count, "grasps wanted (default 32)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", seed, "random seed (same seed, same grasps)");
   cmd->add_option("--hand", hand_path, "hand file (default: the shipped open right hand)");
+  cmd->add_option("--betas-std", betas_std,
+                  "σ of each hand-shape coefficient, drawn per grasp (default 0: the mean hand)");
   cmd->add_option("--unit", unit, "unit of the mesh file: m, cm or mm (default m)");
   cmd->add_option("--batch", batch, "candidates optimised at once (default 64)")
       ->check(CLI::PositiveNumber);
@@ -43,27 +56,48 @@ void add_grasp_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--threads", threads, "LibTorch threads (default 2)")->check(CLI::PositiveNumber);
   cmd->callback([] {
-    GEARS_CHECK(std::filesystem::path(output).extension() == ".npz", "grasp: output '", output,
+    namespace fs = std::filesystem;
+    GEARS_CHECK(fs::path(output).extension() == ".npz", "grasp: output '", output,
                 "' must end in .npz");
+    GEARS_CHECK(mesh_path.empty() != kind.empty(),
+                "grasp: give either a MESH file or --kind NAME (a procedural object)");
+    GEARS_CHECK(betas_std >= 0, "grasp: --betas-std must be ≥ 0, got ", betas_std);
     torch::set_num_threads(threads);
-    const MeshData mesh = read_mesh(mesh_path, parse_length_unit(unit));
-    const TriangleMesh object(mesh.vertices, mesh.faces);
-    if (!object.is_watertight())
-      log_warn("grasp: '" + mesh_path + "' is not closed; inside tests fall back to ray votes");
+    std::string name, obj_mesh;
+    TriangleMesh object;
+    const fs::path out_dir = fs::absolute(output).parent_path();
+    if (!kind.empty()) {
+      ProceduralObject po = make_procedural_object(parse_object_kind(kind), size, object_seed);
+      name = po.name;
+      object = std::move(po.mesh);
+      fs::path mesh_file = output;
+      mesh_file.replace_extension(".obj");
+      if (!out_dir.empty()) fs::create_directories(out_dir);
+      write_mesh(mesh_file.string(), object.vertices, object.faces);
+      obj_mesh = mesh_file.filename().string();
+    } else {
+      const MeshData mesh = read_mesh(mesh_path, parse_length_unit(unit));
+      object = TriangleMesh(mesh.vertices, mesh.faces);
+      if (!object.is_watertight())
+        log_warn("grasp: '" + mesh_path + "' is not closed; inside tests fall back to ray votes");
+      // YCB-style folders name the object, not the file (".../025_mug/textured.obj").
+      const fs::path mp(mesh_path);
+      name = mp.stem().string();
+      if ((name == "textured" || name == "model" || name == "mesh") && mp.has_parent_path())
+        name = fs::absolute(mp).parent_path().filename().string();
+      obj_mesh = fs::relative(fs::absolute(mp), out_dir).generic_string();
+    }
     const HandModel hand = load_hand(hand_path, "right");
     GraspSynthesisOptions o;
     o.count = count;
     o.batch_size = batch;
     o.max_batches = max_batches;
-    // YCB-style folders name the object, not the file (".../025_mug/textured.obj").
-    const std::filesystem::path mp(mesh_path);
-    std::string name = mp.stem().string();
-    if ((name == "textured" || name == "model" || name == "mesh") && mp.has_parent_path())
-      name = std::filesystem::absolute(mp).parent_path().filename().string();
+    o.betas_std = betas_std;
     ProgressBar bar(count, "grasp " + name, "grasps");
     int shown = 0;
     GraspSynthesisStats st;
-    const std::vector<StaticGrasp> grasps = synthesize_grasps(
+    StaticGraspFile file;
+    file.grasps = synthesize_grasps(
         hand, object, name, o, seed,
         [&](int accepted, int tried) {
           bar.tick(accepted - shown);
@@ -72,37 +106,16 @@ void add_grasp_command(CLI::App& app) {
         },
         &st);
     bar.finish();
-
-    const int K = static_cast<int>(grasps.size());
-    const int S = hand.num_betas();
-    MatrixXfR betas = MatrixXfR::Zero(K, S), orient(K, 3), pose(K, 45), transl(K, 3);
-    Eigen::VectorXf pd(K), iv(K), stab(K);
-    Eigen::VectorXi fingers(K), precision(K);
-    for (int k = 0; k < K; ++k) {
-      const StaticGrasp& g = grasps[k];
-      betas.row(k).head(g.betas.size()) = g.betas.transpose();
-      orient.row(k) = g.orient.transpose();
-      pose.row(k) = g.pose.transpose();
-      transl.row(k) = g.transl.transpose();
-      pd[k] = g.penetration_depth;
-      iv[k] = g.intersection_volume;
-      stab[k] = g.stability;
-      fingers[k] = g.contact_fingers;
-      precision[k] = g.type == "precision";
-    }
-    Npz npz;
-    npz.set("betas", betas, {K, S});
-    npz.set("orient", orient, {K, 3});
-    npz.set("pose", pose, {K, 45});
-    npz.set("transl", transl, {K, 3});
-    npz.set("penetration_depth", pd);
-    npz.set("intersection_volume", iv);
-    npz.set_int("contact_fingers", fingers);
-    npz.set("stability", stab);
-    npz.set_int("precision", precision);
-    npz.set_string("object", name);
-    npz.set_string("side", "right");
-    npz.save(output);
+    const int K = static_cast<int>(file.grasps.size());
+    GEARS_CHECK(K > 0, "grasp: no grasp of '", name, "' met the acceptance rule in ", st.tried,
+                " candidates (", st.rejected_penetration, " too deep, ", st.rejected_contacts,
+                " too few contacts, ", st.rejected_volume, " too much volume, ",
+                st.rejected_support,
+                " below the support plane); raise --max-batches or check that the mesh is "
+                "closed and in metres");
+    file.obj_mesh = obj_mesh;
+    file.object = name;
+    write_static_grasps(output, file);
     log_info("grasp: " + std::to_string(K) + " grasps of '" + name + "' (" +
              std::to_string(st.tried) + " candidates, " + std::to_string(st.accepted) +
              " accepted, " + std::to_string(st.duplicates) + " duplicates) -> " + output);

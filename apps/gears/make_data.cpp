@@ -78,6 +78,14 @@ void add_make_data_command(CLI::App& app) {
   cmd->add_option("-o,--output", o.output, "dataset folder to create (or resume)")->required();
   cmd->add_option("--objects", a.objects,
                   "N procedural objects (kinds cycling, 2-30 cm), or a folder of meshes");
+  cmd->add_option("--kinds", o.kinds,
+                  "procedural kinds to cycle through, e.g. mug,bottle (default: all of box, "
+                  "sphere, cylinder, capsule, ellipsoid, torus, cone, superquadric, mug, "
+                  "bottle, hammer, pan)")
+      ->delimiter(',');
+  cmd->add_option("--betas-std", o.grasp.betas_std,
+                  "σ of each hand-shape coefficient, drawn per grasp (0: the mean hand)")
+      ->capture_default_str();
   cmd->add_option("--unit", a.unit, "unit of the mesh files in --objects DIR: m, cm or mm")
       ->capture_default_str();
   cmd->add_option("--static-grasps", o.static_grasps,

@@ -97,10 +97,25 @@ std::vector<std::string> unique_names(const std::vector<fs::path>& rel) {
   return out;
 }
 
+/// The kinds procedural objects cycle through: `kinds`, else all. Throws naming an unknown
+/// one and listing the valid names.
+std::vector<ObjectKind> procedural_kinds(const MakeDataOptions& o) {
+  if (o.kinds.empty()) return all_object_kinds();
+  std::vector<ObjectKind> out;
+  for (const std::string& k : o.kinds) {
+    try {
+      out.push_back(parse_object_kind(k));
+    } catch (const Error& e) {
+      GEARS_FAIL("make-data: --kinds: ", e.what());
+    }
+  }
+  return out;
+}
+
 std::vector<PlannedObject> plan_objects(const MakeDataOptions& o) {
   std::vector<PlannedObject> plan;
   if (o.num_objects > 0) {
-    const auto& kinds = all_object_kinds();
+    const std::vector<ObjectKind> kinds = procedural_kinds(o);
     for (int i = 0; i < o.num_objects; ++i) {
       PlannedObject p;
       const ObjectKind kind = kinds[static_cast<size_t>(i) % kinds.size()];
@@ -245,7 +260,10 @@ json make_manifest(const Run& r) {
                    {"grasp", grasp_options_json(o.grasp)},
                    {"grasp_source", o.grasp_source ? "custom" : "synthesize_grasps"}};
   if (o.num_objects > 0) {
+    json kinds = json::array();
+    for (ObjectKind k : procedural_kinds(o)) kinds.push_back(object_kind_name(k));
     settings["objects"] = {{"procedural", o.num_objects},
+                           {"kinds", kinds},
                            {"min_size", o.min_size},
                            {"max_size", o.max_size},
                            {"resolution", o.object_resolution}};
@@ -528,6 +546,12 @@ void make_shard(Run& r, int k, MakeDataSummary& sum, ProgressBar* bar) {
 
 }  // namespace
 
+GraspSynthesisOptions MakeDataOptions::default_grasp_options() {
+  GraspSynthesisOptions g;
+  g.betas_std = 1.0f;
+  return g;
+}
+
 void MakeDataOptions::validate() const {
   GEARS_CHECK(!output.empty(), "make-data: give an output folder (-o DIR)");
   const int sources = (num_objects > 0) + !objects_dir.empty() + !static_grasps.empty();
@@ -545,6 +569,10 @@ void MakeDataOptions::validate() const {
   GEARS_CHECK(val_fraction >= 0 && test_fraction >= 0 && val_fraction + test_fraction < 1,
               "make-data: split fractions must be ≥ 0 and sum below 1");
   GEARS_CHECK(object_resolution >= 8, "make-data: object resolution must be at least 8");
+  GEARS_CHECK(kinds.empty() || num_objects > 0,
+              "make-data: --kinds selects procedural objects; give --objects N");
+  (void)procedural_kinds(*this);
+  GEARS_CHECK(grasp.betas_std >= 0, "make-data: --betas-std must be ≥ 0, got ", grasp.betas_std);
   sequence.validate();
 }
 

@@ -11,8 +11,13 @@
 #include <sstream>
 
 #include "data/sequence_test_util.hpp"
+#include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
 #include "gears/data/dataset.hpp"
+#include "gears/data/grasp_quality.hpp"
 #include "gears/data/make_data.hpp"
+#include "gears/geometry/mesh_query.hpp"
+#include "gears/io/mesh_io.hpp"
 #include "gears/io/sequence_io.hpp"
 
 namespace fs = std::filesystem;
@@ -284,4 +289,90 @@ TEST(DatasetMake, BadOptionsThrow) {
   o.shard_count = 2;
   EXPECT_THROW(make_data(o), Error);
   EXPECT_THROW(Dataset::open(temp_dir("none").string()), Error);
+}
+
+TEST(DatasetMake, KindsSelectWhichProceduralObjectsAreMade) {
+  MakeDataOptions o = small_options(temp_dir("kinds"));
+  o.num_objects = 5;
+  o.kinds = {"mug", "torus"};
+  o.objects_per_shard = 5;
+  make_data(o);
+  const Dataset d = Dataset::open(o.output);
+  ASSERT_EQ(d.objects().size(), 5u);
+  std::map<std::string, int> per_kind;
+  for (const DatasetObject& ob : d.objects()) {
+    ++per_kind[ob.kind];
+    EXPECT_EQ(ob.name.substr(0, ob.kind.size()), ob.kind);
+  }
+  EXPECT_EQ(per_kind, (std::map<std::string, int>{{"mug", 3}, {"torus", 2}}));
+}
+
+TEST(DatasetMake, UnknownKindIsNamedWithTheValidOnes) {
+  MakeDataOptions o = small_options(temp_dir("bad_kind"));
+  o.kinds = {"mug", "cup"};
+  try {
+    make_data(o);
+    FAIL() << "expected gears::Error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("--kinds"), std::string::npos) << m;
+    EXPECT_NE(m.find("'cup'"), std::string::npos) << m;
+    EXPECT_NE(m.find("box, sphere"), std::string::npos) << m;
+    EXPECT_NE(m.find("pan"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(fs::path(o.output) / "dataset.json"));
+  // Kinds select procedural objects only.
+  o.kinds = {"mug"};
+  o.num_objects = 0;
+  o.objects_dir = GEARS_SOURCE_DIR;
+  EXPECT_THROW(o.validate(), Error);
+}
+
+// The real grasp synthesiser with varied hand shapes: every clip records the shape its grasp
+// was optimised with (the posed hand with those betas touches the object at the grasp frame
+// without going into it), the shapes differ between grasps, and the mirrored clip keeps it.
+TEST(DatasetMake, HandShapesVaryAndAreTheGraspsOwn) {
+  MakeDataOptions o = small_options(temp_dir("betas"));
+  o.hand.clear();  // the open hand
+  o.num_objects = 1;
+  o.kinds = {"sphere"};
+  o.object_resolution = 40;
+  o.grasps_per_object = 2;
+  o.grasp_source = nullptr;
+  o.grasp.batch_size = 8;
+  o.grasp.max_batches = 2;
+  ASSERT_EQ(o.grasp.betas_std, 1.0f);  // make-data's default
+  make_data(o);
+  const Dataset d = Dataset::open(o.output);
+  const HandModel right = HandModel::load((fs::path(o.output) / d.right_hand()).string());
+  const TriangleMesh mesh = [&] {
+    const MeshData md = read_mesh((fs::path(o.output) / d.objects()[0].mesh).string());
+    return TriangleMesh(md.vertices, md.faces);
+  }();
+  const MeshQuery query(mesh);
+  std::map<int, Eigen::VectorXf> right_betas, left_betas;
+  for (int i = 0; i < d.size(); ++i) {
+    const DatasetEntry& e = d.entry(i);
+    const Sequence s = d.read(i);
+    ASSERT_EQ(s.hand_betas.size(), right.num_betas());
+    EXPECT_GT(s.hand_betas.norm(), 0.1f);
+    (e.side == "right" ? right_betas : left_betas)[e.grasp] = s.hand_betas;
+    if (e.side != "right") continue;
+    // Back to the template frame: the object's pose at the grasp frame, inverted.
+    const int t = e.grasp_frame;
+    HandPose hp;
+    hp.betas = s.hand_betas;
+    hp.theta.row(0) = s.hand_orient.row(t);
+    for (int k = 0; k < 15; ++k) hp.theta.row(k + 1) = s.hand_pose.row(t).segment<3>(3 * k);
+    hp.transl = s.hand_transl.row(t).transpose();
+    RigidTransform obj;
+    obj.R = axis_angle_to_matrix(Vec3d(s.obj_orient.row(t).transpose().cast<double>()));
+    obj.t = s.obj_transl.row(t).transpose().cast<double>();
+    const Points verts = obj.inverse().apply(pose_hand(right, hp).verts);
+    EXPECT_LT(query.unsigned_distance_batch(verts).minCoeff(), 0.003f) << e.file;
+    EXPECT_LT(penetration_depth(query, verts), 0.0025f) << e.file;
+  }
+  ASSERT_EQ(right_betas.size(), 2u);
+  EXPECT_GT((right_betas[0] - right_betas[1]).norm(), 0.1f);
+  EXPECT_EQ(left_betas, right_betas);
 }

@@ -31,7 +31,9 @@ struct MakeDataOptions {
   std::string output;  ///< dataset folder (created)
 
   // Objects: exactly one source.
-  int num_objects = 0;                     ///< procedural objects, kinds cycling
+  int num_objects = 0;  ///< procedural objects, `kinds` cycling
+  /// Procedural kinds to cycle through (object_kind_name names); empty: every kind.
+  std::vector<std::string> kinds;
   std::string objects_dir;                 ///< every mesh in this folder (recursively)
   LengthUnit unit = LengthUnit::kMetre;    ///< unit of the files in objects_dir
   std::vector<std::string> static_grasps;  ///< static grasp files (one object each)
@@ -56,7 +58,13 @@ struct MakeDataOptions {
   bool progress = true;  ///< progress bar on stderr
 
   SequenceSynthesisOptions sequence;
-  GraspSynthesisOptions grasp;  ///< count is set from grasps_per_object
+  /// count is set from grasps_per_object and reach_distance from `sequence`. betas_std draws
+  /// each candidate's hand shape; the sequences keep the shape their grasp was made with.
+  GraspSynthesisOptions grasp = default_grasp_options();
+
+  /// make-data's grasp settings: GraspSynthesisOptions' with hand shapes varied
+  /// (betas_std = 1, the open hand's components being in units of their population σ).
+  static GraspSynthesisOptions default_grasp_options();
 
   GraspSource grasp_source;                    ///< empty: synthesize_grasps
   std::function<void(int shard)> after_shard;  ///< called when a shard is complete (tests)
