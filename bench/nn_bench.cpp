@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "gears/core/thread_env.hpp"
 #include "gears/nn/config.hpp"
 #include "gears/nn/gears_model.hpp"
 
@@ -123,13 +124,7 @@ BENCHMARK(BM_TrainStep)
     ->UseRealTime();
 
 int main(int argc, char** argv) {
-  // OpenMP threads that spin at barriers waste the cores when the machine is shared (measured
-  // here: 3.4 s instead of 0.34 s per paper window under load); libgomp reads its wait policy
-  // at start-up only, so re-execute once with a passive policy unless the caller chose one.
-  if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
-    ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
-    ::execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
-  }
+  restart_with_quiet_thread_pools(argv);  // core/thread_env.hpp says why
   torch::set_num_threads(2);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

@@ -14,6 +14,7 @@
 
 #include "gears/core/paths.hpp"
 #include "gears/core/rotation.hpp"
+#include "gears/core/thread_env.hpp"
 #include "gears/data/object_mesh.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/nn/checkpoint.hpp"
@@ -134,11 +135,7 @@ BENCHMARK(BM_Synthesize120Frames)
 BENCHMARK(BM_StreamingPerFrame)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 int main(int argc, char** argv) {
-  // Spinning OpenMP workers waste a shared machine's cores (see nn_bench): passive waits.
-  if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
-    ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
-    ::execv("/proc/self/exe", argv);
-  }
+  restart_with_quiet_thread_pools(argv);  // core/thread_env.hpp says why
   torch::set_num_threads(2);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

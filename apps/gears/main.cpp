@@ -1,7 +1,5 @@
 /// @file
 /// @brief The gears command line: subcommands are registered from their own files.
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -9,22 +7,10 @@
 #include "commands.hpp"
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
-
-namespace {
-
-/// LibTorch's OpenMP threads spin-wait by default; on a busy 2-core machine that spinning took
-/// ~70 % of the time (a paper-size window 3.4 s → 0.34 s with passive waiting). libgomp reads
-/// OMP_WAIT_POLICY only when it loads, before main, so set it and start again once.
-void ensure_passive_openmp(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-  setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
-  execv("/proc/self/exe", argv);  // returns only on failure: then carry on as we are
-}
-
-}  // namespace
+#include "gears/core/thread_env.hpp"
 
 int main(int argc, char** argv) {
-  ensure_passive_openmp(argv);
+  gears::restart_with_quiet_thread_pools(argv);  // core/thread_env.hpp says why
   CLI::App app{"gears: local geometry-aware hand-object interaction synthesis (GEARS, CVPR 2024)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "gears 0.1.0");
