@@ -3,9 +3,13 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
+#include "gears/core/thread_env.hpp"
 #include "gears/data/grasp_synthesis.hpp"
 #include "gears/data/object_mesh.hpp"
 #include "gears/hand/open_hand.hpp"
@@ -26,7 +30,7 @@ void BM_SynthesizeGrasps(benchmark::State& state, gears::ObjectKind kind, double
   gears::GraspSynthesisOptions o;
   o.count = 1000;  // run a fixed number of batches, keep everything that passes
   o.max_batches = 2;
-  int accepted = 0, tried = 0, kept = 0, rej_pd = 0, rej_c = 0, rej_iv = 0;
+  int accepted = 0, tried = 0, kept = 0, rej_pd = 0, rej_c = 0, rej_iv = 0, rej_sup = 0;
   double t_opt = 0, t_check = 0;
   double pd = 0, iv = 0, fingers = 0, stab = 0;
   uint64_t seed = 1;
@@ -38,6 +42,7 @@ void BM_SynthesizeGrasps(benchmark::State& state, gears::ObjectKind kind, double
     rej_pd += st.rejected_penetration;
     rej_c += st.rejected_contacts;
     rej_iv += st.rejected_volume;
+    rej_sup += st.rejected_support;
     t_opt += st.optimise_seconds;
     t_check += st.check_seconds;
     kept += static_cast<int>(grasps.size());
@@ -55,6 +60,7 @@ void BM_SynthesizeGrasps(benchmark::State& state, gears::ObjectKind kind, double
   state.counters["rej_pd"] = rej_pd;
   state.counters["rej_contact"] = rej_c;
   state.counters["rej_iv"] = rej_iv;
+  state.counters["rej_support"] = rej_sup;
   state.counters["opt_s"] = t_opt;
   state.counters["check_s"] = t_check;
   state.counters["mean_pd_mm"] = 1e3 * pd / n;
@@ -82,4 +88,11 @@ BENCHMARK_CAPTURE(BM_SynthesizeGrasps, sphere_6cm, gears::ObjectKind::kSphere, 0
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  gears::restart_with_quiet_thread_pools(argv);  // core/thread_env.hpp says why
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -318,7 +318,11 @@ std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const Triangle
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 0x6a09e667f3bcc909ull);
   for (int batch = 0; batch < options.max_batches && static_cast<int>(kept.size()) < options.count;
        ++batch) {
-    std::vector<GraspInit> inits(static_cast<size_t>(options.batch_size));
+    // Few grasps still wanted: a smaller batch (three candidates per missing grasp covers the
+    // usual 30–100 % acceptance) instead of optimising a full batch and using a few of it.
+    const int missing = options.count - static_cast<int>(kept.size());
+    const int batch_size = std::min(options.batch_size, std::max(16, 3 * missing));
+    std::vector<GraspInit> inits(static_cast<size_t>(batch_size));
     std::vector<char> precision(inits.size());
     for (size_t i = 0; i < inits.size(); ++i) {
       bool p = false;

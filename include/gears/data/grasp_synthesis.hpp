@@ -30,7 +30,7 @@ struct GraspEnergyWeights {
 /// Settings of synthesize_grasps. Every field has a sensible default.
 struct GraspSynthesisOptions {
   int count = 32;                   ///< accepted grasps wanted
-  int batch_size = 64;              ///< candidates optimised at once
+  int batch_size = 64;              ///< candidates optimised at once (3 per missing grasp, ≥ 16)
   int max_batches = 16;             ///< give up after this many batches
   int stage1_steps = 40;            ///< Adam steps on global orientation and translation only
   int stage2_steps = 110;           ///< Adam steps on everything
