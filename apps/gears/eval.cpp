@@ -24,7 +24,7 @@ struct EvalArgs {
   std::string model, data, split = "test", out, hand, device;
   bool baselines = false, no_truth = false, no_progress = false;
   std::vector<std::string> ablations;
-  int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1;
+  int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1, iterative = 0;
   double voxel_pitch = 0.005;
   uint64_t seed = 0;
 };
@@ -108,6 +108,18 @@ void run(const EvalArgs& a) {
                                    model_switches(models.back()->config) + " (" + file + ")", ao));
   }
 
+  if (a.iterative > 1) {
+    // Table 3's iterative row: the full model's weights, refined refine_iterations times.
+    ModelConfig c = models.front()->config;
+    c.inference.refine_iterations = a.iterative;
+    models.push_back(std::make_unique<Checkpoint>(with_config(*models.front(), c)));
+    ModelMethodOptions ao = mo;
+    ao.joint_init = false;
+    groups.push_back(model_methods(synth_with(models.back().get()), hand,
+                                   "ablation iterative x" + std::to_string(a.iterative),
+                                   model_switches(c) + " (" + model_file + ")", ao));
+  }
+
   DatasetEvalOptions eo;
   eo.split = a.split;
   eo.max_sequences = a.max_sequences;
@@ -139,6 +151,9 @@ void add_eval_command(CLI::App& app) {
                 "Also JointInitNet alone, the relaxed hand and nearest-neighbour retrieval");
   cmd->add_option("--ablations", a.ablations,
                   "Checkpoints or run folders trained with Table 3 switches, one row each");
+  cmd->add_option("--iterative", a.iterative,
+                  "Also the iterative-refinement ablation: the model's refinement run N times")
+      ->check(CLI::Range(2, 10));
   cmd->add_option("--max-sequences", a.max_sequences, "Evaluate the first N clips of the split");
   cmd->add_option("--frame-step", a.frame_step,
                   "PD, IV and contact metrics on every k-th frame (MPJPE/jitter use all)")

@@ -152,4 +152,21 @@ Checkpoint load_checkpoint(const std::string& path, const std::optional<std::str
   return ck;
 }
 
+Checkpoint with_config(const Checkpoint& checkpoint, const ModelConfig& config) {
+  check_same_architecture(checkpoint.config, config, "with_config");
+  Checkpoint out;
+  out.config = config;
+  out.meta = checkpoint.meta;
+  out.model = GearsModel(config);
+  torch::NoGradGuard no_grad;
+  const auto params = checkpoint.model->named_parameters();
+  for (auto& p : out.model->named_parameters()) p.value().copy_(params[p.key()]);
+  const auto buffers = checkpoint.model->named_buffers();
+  for (auto& b : out.model->named_buffers()) b.value().copy_(buffers[b.key()]);
+  const auto first = checkpoint.model->parameters();
+  if (!first.empty()) out.model->to(first.front().device());
+  out.model->eval();
+  return out;
+}
+
 }  // namespace gears

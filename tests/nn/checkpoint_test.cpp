@@ -113,3 +113,29 @@ TEST(Checkpoint, ClearErrors) {
   EXPECT_NE(e2.find("model.local_net.hidden"), std::string::npos) << e2;
   for (const auto& p : {junk, other, mismatch}) std::filesystem::remove(p);
 }
+
+TEST(Checkpoint, WithConfigKeepsTheWeightsAndTakesRunTimeSettings) {
+  torch::manual_seed(4);
+  Checkpoint ck;
+  ck.config = test::tiny_config();
+  ck.model = GearsModel(ck.config);
+  ck.model->eval();
+  ModelConfig iterative = ck.config;
+  iterative.inference.refine_iterations = 3;
+  const Checkpoint it = with_config(ck, iterative);
+  EXPECT_EQ(it.model->config().inference.refine_iterations, 3);
+  EXPECT_FALSE(it.model->is_training());
+  const auto a = ck.model->named_parameters(), b = it.model->named_parameters();
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& p : a) EXPECT_TRUE(torch::equal(p.value(), b[p.key()])) << p.key();
+  // Its own storage: training one does not move the other.
+  {
+    torch::NoGradGuard g;
+    for (auto& p : it.model->parameters()) p.add_(1.0);
+  }
+  for (const auto& p : a) EXPECT_FALSE(torch::equal(p.value(), b[p.key()])) << p.key();
+  ModelConfig other = ck.config;
+  other.local_net.out += 4;
+  EXPECT_NE(error_of([&] { with_config(ck, other); }).find("model.local_net.out"),
+            std::string::npos);
+}

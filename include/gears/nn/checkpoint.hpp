@@ -39,6 +39,11 @@ void save_checkpoint(const std::string& path, GearsModel& model, const ModelConf
 Checkpoint load_checkpoint(const std::string& path,
                            const std::optional<std::string>& device = std::nullopt);
 
+/// The checkpoint's weights in a model built from `config`, which must build the same networks
+/// and sensors (check_same_architecture); for settings read at run time, such as the
+/// iterative-refinement ablation's inference.refine_iterations (paper Table 3).
+Checkpoint with_config(const Checkpoint& checkpoint, const ModelConfig& config);
+
 /// Throws gears::Error naming the first key where the two configs build different networks or
 /// sensors ("sensors.*", "model.*"); training, data and inference keys may differ.
 void check_same_architecture(const ModelConfig& a, const ModelConfig& b,
