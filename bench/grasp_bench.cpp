@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "gears/core/thread_env.hpp"
+#include "bench_main.hpp"
 #include "gears/data/grasp_synthesis.hpp"
 #include "gears/data/object_mesh.hpp"
 #include "gears/hand/open_hand.hpp"
@@ -89,10 +89,5 @@ BENCHMARK_CAPTURE(BM_SynthesizeGrasps, sphere_6cm, gears::ObjectKind::kSphere, 0
 }  // namespace
 
 int main(int argc, char** argv) {
-  gears::restart_with_quiet_thread_pools(argv);  // core/thread_env.hpp says why
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return gears::bench::run_benchmarks(argc, argv);
 }

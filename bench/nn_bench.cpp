@@ -10,7 +10,7 @@
 #include <algorithm>
 #include <cstdlib>
 
-#include "gears/core/thread_env.hpp"
+#include "bench_main.hpp"
 #include "gears/nn/config.hpp"
 #include "gears/nn/gears_model.hpp"
 
@@ -124,11 +124,5 @@ BENCHMARK(BM_TrainStep)
     ->UseRealTime();
 
 int main(int argc, char** argv) {
-  restart_with_quiet_thread_pools(argv);  // core/thread_env.hpp says why
-  torch::set_num_threads(2);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return gears::bench::run_benchmarks(argc, argv);
 }

@@ -12,9 +12,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "bench_main.hpp"
 #include "gears/core/paths.hpp"
 #include "gears/core/rotation.hpp"
-#include "gears/core/thread_env.hpp"
 #include "gears/data/object_mesh.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/nn/checkpoint.hpp"
@@ -135,11 +135,5 @@ BENCHMARK(BM_Synthesize120Frames)
 BENCHMARK(BM_StreamingPerFrame)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 int main(int argc, char** argv) {
-  restart_with_quiet_thread_pools(argv);  // core/thread_env.hpp says why
-  torch::set_num_threads(2);
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return gears::bench::run_benchmarks(argc, argv);
 }
