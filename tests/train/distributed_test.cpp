@@ -79,8 +79,9 @@ pid_t spawn_rank(int rank, int port, const std::string& out_dir) {
   std::vector<char*> envp;
   for (std::string& s : env) envp.push_back(s.data());
   envp.push_back(nullptr);
-  std::string exe = "/proc/self/exe", filter = "--gtest_filter=DistributedWorker.*";
-  char* argv[] = {exe.data(), filter.data(), nullptr};
+  std::string exe = "/proc/self/exe", filter = "--gtest_filter=DistributedWorker.*",
+              disabled = "--gtest_also_run_disabled_tests";
+  char* argv[] = {exe.data(), filter.data(), disabled.data(), nullptr};
   pid_t pid = -1;
   if (::posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv, envp.data()) != 0) return -1;
   return pid;
@@ -88,8 +89,9 @@ pid_t spawn_rank(int rank, int port, const std::string& out_dir) {
 
 }  // namespace
 
-// One rank of the two-process run; does nothing unless started by the test below.
-TEST(DistributedWorker, TrainsItsHalfOfEveryBatch) {
+// One rank of the two-process run, started only by the test below (disabled otherwise, so
+// test runners neither run nor list it as skipped).
+TEST(DistributedWorker, DISABLED_TrainsItsHalfOfEveryBatch) {
   const char* out = std::getenv("GEARS_DDP_WORKER_OUT");
   if (out == nullptr) GTEST_SKIP() << "started only as a rank of Distributed.TwoProcesses…";
   const DistributedOptions d = DistributedOptions::from_env();
