@@ -107,12 +107,12 @@ void BM_StreamingPerFrame(benchmark::State& state) {
   for (auto _ : state) {
     StreamingSynthesizer s(mug(), model(), hand, "right", task.fps);
     for (int t = 0; t < task.num_frames(); ++t) {
-      const RigidTransform w{
-          axis_angle_to_matrix(task.wrist_orient.row(t).transpose().cast<double>()),
-          task.wrist_pos.row(t).transpose().cast<double>()};
-      const RigidTransform o{
-          axis_angle_to_matrix(task.obj_orient.row(t).transpose().cast<double>()),
-          task.obj_transl.row(t).transpose().cast<double>()};
+      const RigidTransform w =
+          RigidTransform::from_axis_angle(task.wrist_orient.row(t).transpose().cast<double>(),
+                                          task.wrist_pos.row(t).transpose().cast<double>());
+      const RigidTransform o =
+          RigidTransform::from_axis_angle(task.obj_orient.row(t).transpose().cast<double>(),
+                                          task.obj_transl.row(t).transpose().cast<double>());
       benchmark::DoNotOptimize(s.push(w, o).joints.data());
     }
     benchmark::DoNotOptimize(s.finish().joints.data());

@@ -31,11 +31,34 @@ Points relaxed_wrist_joints(const HandModel& hand) {
   return out;
 }
 
-}  // namespace
-
+/// Blending weight of frame i in a window of n frames: a triangle, so overlapping windows
+/// fade into each other (never zero, so a frame covered by one window keeps its value).
 float window_weight(int i, int n) {
   const float x = (i + 0.5f) / n;
   return std::max(1e-3f, 1.0f - std::abs(2.0f * x - 1.0f));
+}
+
+}  // namespace
+
+WindowPlan window_plan(const ModelConfig& config, const SynthesisOptions& options) {
+  WindowPlan p;
+  p.length = options.window > 0 ? options.window : config.train.window;
+  const int overlap =
+      std::clamp(options.overlap >= 0 ? options.overlap : p.length / 2, 0, p.length - 1);
+  p.stride = p.length - overlap;
+  return p;
+}
+
+void add_windows(const std::vector<int>& starts, const WindowJoints& joints, int W,
+                 MatrixXfR& refined, MatrixXfR& initial, Eigen::VectorXf& weight) {
+  const int T = static_cast<int>(refined.rows());
+  for (size_t w = 0; w < starts.size(); ++w)
+    for (int i = 0; i < W && starts[w] + i < T; ++i) {
+      const float a = window_weight(i, W);
+      refined.row(starts[w] + i) += a * joints.refined[w].row(i);
+      initial.row(starts[w] + i) += a * joints.init[w].row(i);
+      weight[starts[w] + i] += a;
+    }
 }
 
 Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,

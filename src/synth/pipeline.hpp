@@ -43,8 +43,18 @@ WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory&
                          const Trajectory& object, const std::vector<int>& starts, int W,
                          uint64_t seed, SynthesisTimings& times);
 
-/// Blending weight of frame i in a window of n frames (a triangle, never zero).
-float window_weight(int i, int n);
+/// Window length W and stride S = W − overlap of a synthesis (defaults: the model's training
+/// window, half of it shared).
+struct WindowPlan {
+  int length = 0, stride = 0;
+};
+WindowPlan window_plan(const ModelConfig& config, const SynthesisOptions& options);
+
+/// Window blending: adds each window's joints, weighted by a triangle over its frames (never
+/// zero), into running sums #T by 63 and their weights #T, for the frames below refined.rows().
+/// A frame's blended joints are its sum divided by its weight.
+void add_windows(const std::vector<int>& starts, const WindowJoints& joints, int W,
+                 MatrixXfR& refined, MatrixXfR& initial, Eigen::VectorXf& weight);
 
 /// Replaces the joints of frames whose wrist is farther than `reach` from the object by the
 /// relaxed hand. Rows of `joints` are frames first_frame, first_frame + 1, … of the

@@ -40,9 +40,9 @@ struct StreamingSynthesizer::Impl {
                 "streaming synthesis: side must be 'right' or 'left', got '", s, "'");
     GEARS_CHECK(fps > 0, "streaming synthesis: fps must be positive, got ", fps);
     const ModelConfig& config = c.model->config();
-    W = o.window > 0 ? o.window : config.train.window;
-    const int overlap = std::clamp(o.overlap >= 0 ? o.overlap : W / 2, 0, W - 1);
-    S = W - overlap;
+    const synth_detail::WindowPlan plan = synth_detail::window_plan(config, o);
+    W = plan.length;
+    S = plan.stride;
     const TrajectoryConfig& tc = config.trajectory;
     reach = static_cast<int>(std::ceil((tc.samples / 2) * tc.step * fps / tc.fps));
     wrist.fps = object.fps = fps;
@@ -53,15 +53,10 @@ struct StreamingSynthesizer::Impl {
   /// Runs the windows starting at `starts` and adds them into the blend.
   void run(const std::vector<int>& starts) {
     if (starts.empty()) return;
-    const synth_detail::WindowJoints j =
-        synth_detail::run_windows(scene, ckpt, wrist, object, starts, W, options.seed, times);
-    for (size_t w = 0; w < starts.size(); ++w)
-      for (int i = 0; i < W && starts[w] + i < frames(); ++i) {
-        const float a = synth_detail::window_weight(i, W);
-        refined.row(starts[w] + i) += a * j.refined[w].row(i);
-        initial.row(starts[w] + i) += a * j.init[w].row(i);
-        weight[starts[w] + i] += a;
-      }
+    synth_detail::add_windows(
+        starts,
+        synth_detail::run_windows(scene, ckpt, wrist, object, starts, W, options.seed, times), W,
+        refined, initial, weight);
   }
 
   /// Frames [emitted, end) as an output chunk, fitted and converted back to the task's hand.

@@ -96,23 +96,15 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   const Trajectory object =
       synth_detail::scene_trajectory(scene, task.obj_transl, task.obj_orient, task.fps);
   const int T = task.num_frames();
-  const int W = options.window > 0 ? options.window : config.train.window;
-  const int overlap = std::clamp(options.overlap >= 0 ? options.overlap : W / 2, 0, W - 1);
-  const std::vector<int> starts = window_starts(T, W, W - overlap);
-  const synth_detail::WindowJoints windows =
-      synth_detail::run_windows(scene, ckpt, wrist, object, starts, W, options.seed, times);
+  const synth_detail::WindowPlan plan = synth_detail::window_plan(config, options);
+  const std::vector<int> starts = window_starts(T, plan.length, plan.stride);
+  const synth_detail::WindowJoints windows = synth_detail::run_windows(
+      scene, ckpt, wrist, object, starts, plan.length, options.seed, times);
 
   // Blend the windows back into one sequence, in the world frame.
   MatrixXfR refined = MatrixXfR::Zero(T, 63), initial = MatrixXfR::Zero(T, 63);
   Eigen::VectorXf weight = Eigen::VectorXf::Zero(T);
-  for (size_t w = 0; w < starts.size(); ++w) {
-    for (int i = 0; i < W && starts[w] + i < T; ++i) {
-      const float a = synth_detail::window_weight(i, W);
-      refined.row(starts[w] + i) += a * windows.refined[w].row(i);
-      initial.row(starts[w] + i) += a * windows.init[w].row(i);
-      weight[starts[w] + i] += a;
-    }
-  }
+  synth_detail::add_windows(starts, windows, plan.length, refined, initial, weight);
   for (int t = 0; t < T; ++t) refined.row(t) /= weight[t], initial.row(t) /= weight[t];
 
   // Out of reach: the relaxed hand rather than a guess from an empty sensor.

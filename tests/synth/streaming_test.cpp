@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include "gears/core/error.hpp"
-#include "gears/core/rotation.hpp"
 #include "gears/geometry/primitives.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "synth/synth_test_util.hpp"
@@ -16,8 +15,8 @@ using namespace gears;
 namespace {
 
 RigidTransform pose_at(const Points& pos, const Points& aa, int t) {
-  return {axis_angle_to_matrix(Vec3d(aa.row(t).transpose().cast<double>())),
-          Vec3d(pos.row(t).transpose().cast<double>())};
+  return RigidTransform::from_axis_angle(aa.row(t).transpose().cast<double>(),
+                                         pos.row(t).transpose().cast<double>());
 }
 
 /// Streams `task` frame by frame; checks the latency bound on the way.
