@@ -22,7 +22,7 @@ namespace {
 
 struct EvalArgs {
   std::string model, data, split = "test", out, hand, device;
-  bool baselines = false, no_truth = false, no_progress = false;
+  bool baselines = false, no_truth = false, no_progress = false, unknown_shape = false;
   std::vector<std::string> ablations;
   int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1, iterative = 0;
   double voxel_pitch = 0.005;
@@ -124,6 +124,7 @@ void run(const EvalArgs& a) {
   eo.split = a.split;
   eo.max_sequences = a.max_sequences;
   eo.include_truth = !a.no_truth;
+  eo.known_shape = !a.unknown_shape;
   eo.progress = !a.no_progress;
   eo.metrics.frame_step = a.frame_step;
   eo.metrics.voxel_pitch = a.voxel_pitch;
@@ -170,6 +171,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the checkpoint's)");
   cmd->add_option("--seed", a.seed, "Seed of the sensor draws and contact samples");
   cmd->add_flag("--no-truth", a.no_truth, "Skip the ground-truth row");
+  cmd->add_flag("--unknown-shape", a.unknown_shape,
+                "Withhold the clips' hand_betas: every method predicts the mean hand and fitting "
+                "finds the shape (default: the shape is known, as the paper's target MANO hand)");
   cmd->add_flag("--no-progress", a.no_progress, "No progress bars");
   cmd->callback([] { run(a); });
 }

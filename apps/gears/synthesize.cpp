@@ -18,7 +18,7 @@ namespace {
 
 struct SynthesizeArgs {
   std::string task, out, model, mesh, hand, device;
-  bool no_fit = false, verts = false;
+  bool no_fit = false, verts = false, unknown_shape = false;
   int window = 0, overlap = -1;
   uint64_t seed = 0;
 };
@@ -43,6 +43,11 @@ void run(const SynthesizeArgs& a) {
   o.window = a.window;
   o.overlap = a.overlap;
   o.seed = a.seed;
+  o.ignore_task_shape = a.unknown_shape;
+  if (!a.unknown_shape && task.hand_betas.size() && task.hand_betas.size() != hand.num_betas())
+    GEARS_FAIL(a.task, ": key 'hand_betas' has ", task.hand_betas.size(),
+               " values but the hand model has ", hand.num_betas(),
+               " shape components; pass the matching --hand, or --unknown-shape to ignore it");
   SynthesisTimings times;
   Sequence out = synthesize(task, mesh, ckpt, hand, o, &times);
   // Keep the mesh reference valid from the output's folder.
@@ -62,7 +67,9 @@ void add_synthesize_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("synthesize",
                                  "Synthesize the hand grasping an object along given trajectories");
   static SynthesizeArgs a;
-  cmd->add_option("TASK", a.task, "Sequence .npz (hand keys absent) or .json with the same keys")
+  cmd->add_option("TASK", a.task,
+                  "Sequence .npz or .json: trajectories, object mesh and optionally hand_betas "
+                  "(the hand's known shape)")
       ->required();
   cmd->add_option("-o,--output", a.out,
                   "Output sequence .npz (joints, joints_init, hand parameters)")
@@ -76,6 +83,8 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_option("--seed", a.seed, "Seed of the cube-sensor draws");
   cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
   cmd->add_flag("--verts", a.verts, "Also store the hand vertices (T,V,3)");
+  cmd->add_flag("--unknown-shape", a.unknown_shape,
+                "Ignore the task's hand_betas: predict the mean hand and fit the shape (paper §3.4)");
   cmd->callback([] { run(a); });
 }
 

@@ -105,11 +105,14 @@ void run(const TrainArgs& a) {
   o.threads = a.threads > 0 ? a.threads : std::max(1, cores / std::max(1, a.dist.world_size));
   if (a.dist.rank != 0) set_quiet(true);
   o.dataset_summary = a.data;
-  const HandModel hand = load_hand_or_default(a.hand, "right");
+  // The hand the data was made with (its IK template, and the shape basis of hand_betas).
+  const HandModel hand = a.hand.empty() ? dataset_right_hand(Dataset::open(a.data))
+                                        : load_hand_or_default(a.hand, "right");
   const Points rest = rest_skeleton(hand, Eigen::VectorXf::Zero(hand.num_betas()));
   const torch::Tensor rest_t = torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
-  TrainingSet train = load_training_set(a.data, "train", config);
-  TrainingSet val = load_training_set(a.data, "val", config);
+  // The hand the data was made with gives every clip with hand_betas its known shape.
+  TrainingSet train = load_training_set(a.data, "train", config, &hand);
+  TrainingSet val = load_training_set(a.data, "val", config, &hand);
   log_info("training on " + std::to_string(train.sequences.size()) + " sequences, validating on " +
            std::to_string(val.sequences.size()));
   Trainer trainer(config, std::move(train), std::move(val), rest_t, o);
@@ -131,7 +134,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--max-batches", a.max_batches, "Batches per epoch at most (smoke runs)");
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the config's)");
   cmd->add_option("--threads", a.threads, "Torch threads per process (default: cores / processes)");
-  cmd->add_option("--hand", a.hand, "Hand model file for the IK template (default: the open hand)");
+  cmd->add_option("--hand", a.hand, "Right-hand model file for the IK template and the clips' hand_betas (default: the dataset's hand, else the open hand)");
   cmd->add_option("--nproc", a.nproc, "Processes on this machine (data parallel over 127.0.0.1)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--rank", a.dist.rank, "This process's rank (or RANK)");

@@ -10,6 +10,7 @@
 
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
+#include "gears/hand/default_hand.hpp"
 #include "gears/io/json.hpp"
 #include "gears/io/sequence_io.hpp"
 
@@ -215,6 +216,14 @@ std::string describe_dataset(const std::string& dir) {
     o << "\n";
   }
   return o.str();
+}
+
+HandModel dataset_right_hand(const Dataset& dataset, const std::string& fallback) {
+  if (!dataset.right_hand().empty()) {
+    HandModel h = HandModel::load((fs::path(dataset.dir()) / dataset.right_hand()).string());
+    return h.side == "right" ? h : h.mirrored();
+  }
+  return load_hand_or_default(fallback, "right");
 }
 
 }  // namespace gears

@@ -49,9 +49,14 @@ HandMotion pose_motion(const HandModel& hand, const Eigen::VectorXf& betas, cons
   return m;
 }
 
+Eigen::VectorXf known_shape(const HandModel& hand, const Sequence& task) {
+  return task.hand_betas.size() == hand.num_betas() ? task.hand_betas : Eigen::VectorXf();
+}
+
 HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task) {
   const int T = task.num_frames();
-  const Eigen::VectorXf betas = Eigen::VectorXf::Zero(hand.num_betas());
+  const Eigen::VectorXf shape = known_shape(hand, task);
+  const Eigen::VectorXf betas = shape.size() ? shape : Eigen::VectorXf::Zero(hand.num_betas());
   const Eigen::RowVector3f j0 = rest_skeleton(hand, betas).row(0);
   const Eigen::VectorXf mean = mean_hand_pose(hand);
   MatrixXfR pose(T, 45);
@@ -108,7 +113,8 @@ MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::
         for (int t = 0; t < task.num_frames(); ++t)
           if (far[t]) init.row(t) = relaxed.joints.row(t);
       }
-      motions.push_back(fit_motion(hand, init, task.wrist_pos, options.fitting));
+      motions.push_back(fit_motion(hand, init, task.wrist_pos,
+                                   with_known_shape(options.fitting, known_shape(hand, task))));
     }
     return motions;
   };
@@ -308,15 +314,21 @@ HandMotion NearestNeighbourRetrieval::predict(const Sequence& task,
   HandMotion out;
   out.joints.resize(T, 63);
   out.verts.resize(T, 3 * m.hand.num_verts());
+  const Eigen::VectorXf shape = known_shape(m.hand, task);
+  const Vec3d shape_wrist =
+      shape.size() ? Vec3d(rest_skeleton(m.hand, shape).row(0).transpose().cast<double>())
+                   : Vec3d::Zero();
   for (int t = 0; t < T; ++t) {
     const int i = idx[t];
     const int s = m.sequence[i];
     const RigidTransform w = wrist_pose(task, t);
     HandPose p;
-    p.betas = m.betas[s];
+    // The retrieved pose on the task's own hand when its shape is known.
+    p.betas = shape.size() ? shape : m.betas[s];
+    const Vec3d rest_wrist = shape.size() ? shape_wrist : m.rest_wrist[s];
     p.theta.row(0) = matrix_to_axis_angle(w.R * m.orient_in_wrist[i]).cast<float>().transpose();
     for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = m.pose.block<1, 3>(i, 3 * k);
-    p.transl = (w.apply(m.wrist_joint_in_wrist[i]) - m.rest_wrist[s]).cast<float>();
+    p.transl = (w.apply(m.wrist_joint_in_wrist[i]) - rest_wrist).cast<float>();
     store_frame(out, t, pose_hand(m.hand, p));
   }
   return out;

@@ -150,14 +150,6 @@ void EvalReport::summarize_rows() {
   }
 }
 
-HandModel dataset_right_hand(const Dataset& dataset, const std::string& fallback) {
-  if (!dataset.right_hand().empty()) {
-    HandModel h = HandModel::load((fs::path(dataset.dir()) / dataset.right_hand()).string());
-    return h.side == "right" ? h : h.mirrored();
-  }
-  return load_hand_or_default(fallback, "right");
-}
-
 Sequence right_handed(const Sequence& clip, const HandModel& right) {
   if (clip.side == "right") return clip;
   return mirror_sequence(clip, right.mirrored(), right, clip.obj_mesh);
@@ -192,9 +184,9 @@ HandMotion clip_motion(const Sequence& clip, const HandModel& hand) {
   return m;
 }
 
-Sequence task_of(const Sequence& clip) {
+Sequence task_of(const Sequence& clip, bool keep_shape) {
   Sequence s = clip;
-  s.hand_betas.resize(0);
+  if (!keep_shape) s.hand_betas.resize(0);
   s.hand_orient.resize(0, 3);
   s.hand_pose.resize(0, 45);
   s.hand_transl.resize(0, 3);
@@ -218,6 +210,7 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
   EvalReport report;
   report.dataset = dataset.dir();
   report.split = options.split;
+  report.known_shape = options.known_shape;
   report.options = options.metrics;
   if (options.include_truth)
     report.methods.push_back({"ground truth", "the data's own hands (PD/IV/contact of the data)"});
@@ -245,7 +238,7 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
     const EvalObject& object = *it->second;
     const HandMotion truth = clip_motion(clip, right_hand);
     const Trajectory object_motion = clip.object_trajectory();
-    const Sequence task = task_of(clip);
+    const Sequence task = task_of(clip, options.known_shape);
 
     auto add_row = [&](const std::string& method, const HandMotion& pred) {
       SequenceMetrics r =

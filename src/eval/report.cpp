@@ -171,7 +171,11 @@ std::string overall_table_markdown(const EvalReport& report) {
 std::string report_markdown(const EvalReport& report) {
   std::ostringstream o;
   o << "# gears eval\n\n"
-    << "Dataset `" << report.dataset << "`, split `" << report.split << "`. Voxel pitch "
+    << "Dataset `" << report.dataset << "`, split `" << report.split << "`. Hand shape "
+    << (report.known_shape ? "known (each clip's hand_betas given to every method)"
+                           : "unknown (every method predicts the mean hand; fitting finds the "
+                             "shape)")
+    << ". Voxel pitch "
     << fixed(report.options.voxel_pitch * 1e3, 1) << " mm, contact threshold "
     << fixed(report.options.contact_threshold * 1e3, 1) << " mm, mesh metrics (PD, IV, C-IoU, "
     << "contact ratio) on "
@@ -263,7 +267,8 @@ std::string report_json(const EvalReport& report) {
                   {"contact_threshold_m", report.options.contact_threshold},
                   {"frame_step", report.options.frame_step},
                   {"contact_samples", report.options.contact_samples},
-                  {"seed", report.options.seed}};
+                  {"seed", report.options.seed},
+                  {"known_shape", report.known_shape}};
   j["aggregation"] = "mean over all frames pooled (sequences weighted by frames)";
   j["methods"] = nlohmann::json::array();
   for (const MethodInfo& m : report.methods)
@@ -298,6 +303,7 @@ EvalReport parse_report_json(const std::string& text, const std::string& source)
   r.options.frame_step = get_required<int>(*o, "frame_step", source);
   r.options.contact_samples = get_required<int>(*o, "contact_samples", source);
   r.options.seed = get_required<uint64_t>(*o, "seed", source);
+  r.known_shape = get_or<bool>(*o, "known_shape", true, source);
   for (const nlohmann::json& m : array_at(j, "methods", source))
     r.methods.push_back({read_string(m, "name", source), read_string(m, "description", source)});
   for (const nlohmann::json& s : array_at(j, "overall", source))

@@ -236,4 +236,12 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   return res;
 }
 
+FitOptions with_known_shape(FitOptions options, const Eigen::VectorXf& betas) {
+  if (betas.size()) {
+    options.fit_betas = false;
+    options.init_betas = betas;
+  }
+  return options;
+}
+
 }  // namespace gears

@@ -90,6 +90,23 @@ IkResult solve_ik(const Points& joints, const Points& rest, int frame) {
   return out;
 }
 
+Points retarget_joints(const Points& joints, const Points& rest_from, const Points& rest_to,
+                       int frame) {
+  GEARS_CHECK(rest_to.rows() == kNumJoints, "retarget: the target rest skeleton has ",
+              rest_to.rows(), " joints, expected 21");
+  const IkResult ik = solve_ik(joints, rest_from, frame);
+  Points out = joints;
+  // Parents come before children in the joint order (kJointParents[k] < k).
+  for (int k = 1; k < kNumJoints; ++k) {
+    const int p = kJointParents[k];
+    const Vec3 change = (rest_to.row(k) - rest_to.row(p) - rest_from.row(k) + rest_from.row(p))
+                            .transpose();
+    out.row(k) = out.row(p) + joints.row(k) - joints.row(p) +
+                 (ik.frames[p].topLeftCorner<3, 3>() * change).transpose();
+  }
+  return out;
+}
+
 Vec3 ik_translation(const Points& joints, const Points& rest) {
   // The global orientation turns about the shaped wrist, which therefore stays at rest(0).
   return (joints.row(0) - rest.row(0)).transpose();

@@ -112,7 +112,8 @@ Checkpoint load_checkpoint(const std::string& path, const std::optional<std::str
               ": not a gears checkpoint (no '", kFormatKey, "' entry)");
   GEARS_CHECK(format.item<std::int64_t>() == kFormatVersion, path, ": checkpoint format ",
               format.item<std::int64_t>(), " is not supported (this build reads ", kFormatVersion,
-              ")");
+              "; format 1 predates the network units of gears_model.cpp): retrain it with "
+              "this build");
   GEARS_CHECK(archive.try_read(kConfigKey, config_bytes), path,
               ": not a gears checkpoint (no stored config)");
   Checkpoint ck;

@@ -6,6 +6,35 @@
 
 namespace gears {
 
+namespace {
+
+// Network units. The sensors and joints are in metres (DESIGN §3), where a fingertip's 1 cm
+// to the surface is 0.01 next to unit normals and 6D rotations: the first layers then see
+// the positions 10–100× weaker than the directions, and Adam's fixed step size needs
+// thousands of steps to grow those weights. So every length is divided by its natural scale
+// at the model's boundary, and the outputs are multiplied back.
+constexpr double kHandScale = 0.1;          ///< m: joints and trajectory offsets, ~a hand length
+constexpr double kDisplacementScale = 0.01;  ///< m: displacements are millimetres to centimetres
+
+/// Multiplies channels [0, 3) of the last dimension by `scale` (xyz; normals and masks stay).
+torch::Tensor scale_xyz(const torch::Tensor& x, double scale) {
+  std::vector<double> s(static_cast<size_t>(x.size(-1)), 1.0);
+  for (int c = 0; c < 3; ++c) s[c] = scale;
+  return x * torch::tensor(s, x.options());
+}
+
+/// Trajectory features are samples of 12 values: nearest offset and relative position
+/// (lengths), then a 6D rotation (trajectory_features.cpp).
+torch::Tensor scale_trajectory(const torch::Tensor& x) {
+  const std::int64_t n = TrajectoryConfig::kValuesPerSample;
+  std::vector<double> s(static_cast<size_t>(n), 1.0);
+  for (int c = 0; c < 6; ++c) s[c] = 1.0 / kHandScale;
+  const torch::Tensor per_sample = torch::tensor(s, x.options());
+  return (x.reshape({x.size(0), x.size(1), -1, n}) * per_sample).reshape(x.sizes());
+}
+
+}  // namespace
+
 GearsModelImpl::GearsModelImpl(const ModelConfig& config) : m_config(config) {
   validate(config);
   const JointInitConfig& ji = config.joint_init;
@@ -47,8 +76,11 @@ torch::Tensor GearsModelImpl::init_forward(const torch::Tensor& cube_points,
               "GearsModel: trajectory features must be [B,T,F] matching the cube points ",
               cube_points.sizes(), ", got ", trajectory.sizes());
   const std::int64_t B = cube_points.size(0), T = cube_points.size(1);
-  const torch::Tensor j = m_joint_init(cube_points.reshape({B * T, cube_points.size(2), 6}),
-                                       trajectory.reshape({B * T, trajectory.size(2)}));
+  // The cube spans ±1 in network units.
+  const torch::Tensor cube = scale_xyz(cube_points, 2.0 / m_config.cube.side);
+  const torch::Tensor j =
+      kHandScale * m_joint_init(cube.reshape({B * T, cube_points.size(2), 6}),
+                                scale_trajectory(trajectory).reshape({B * T, trajectory.size(2)}));
   const torch::Tensor wrist = torch::zeros({B * T, 1, 3}, j.options());
   return torch::cat({wrist, j}, 1).view({B, T, kJoints, 3});
 }
@@ -74,7 +106,7 @@ torch::Tensor GearsModelImpl::refine_forward(const LocalSensing& sensing,
   // T_k⁻¹ j_k with T_k rigid: Rᵀ (j − origin), a transpose rather than an inverse (Eq. 7).
   const torch::Tensor local_joint =
       torch::matmul(R.transpose(-1, -2), (base - o).unsqueeze(-1)).squeeze(-1);
-  const torch::Tensor e = m_embed(local_joint);  // [B,T,J,embed_out]
+  const torch::Tensor e = m_embed(local_joint / kHandScale);  // [B,T,J,embed_out]
   torch::Tensor f;
   if (m_local_net) {
     TORCH_CHECK(sensing.points.defined() && sensing.points.dim() == 5 &&
@@ -82,11 +114,12 @@ torch::Tensor GearsModelImpl::refine_forward(const LocalSensing& sensing,
                     sensing.points.size(2) == kJoints,
                 "GearsModel: local points must be [B,T,21,K,7], got ",
                 sensing.points.defined() ? sensing.points.sizes() : torch::IntArrayRef{});
-    f = m_local_net(sensing.points);
+    // The sensor ball has radius 1 in network units.
+    f = m_local_net(scale_xyz(sensing.points, 1.0 / m_config.local.radius));
   } else {
     f = torch::zeros({B, T, kJoints, m_config.local_net.out}, e.options());
   }
-  torch::Tensor d = m_displacement(torch::cat({f, e}, -1), R);  // [B,T,J,3], Eq. 11
+  torch::Tensor d = kDisplacementScale * m_displacement(torch::cat({f, e}, -1), R);  // Eq. 11
   // The wrist is an input, not a prediction: its displacement is zero.
   torch::Tensor keep = torch::ones({kJoints, 1}, d.options());
   keep[0] = 0;
@@ -106,17 +139,20 @@ GearsOutput GearsModelImpl::forward(const torch::Tensor& cube_points,
   return out;
 }
 
-GearsLoss GearsModelImpl::loss(const GearsOutput& out, const torch::Tensor& gt) const {
-  TORCH_CHECK(gt.sizes() == out.init.sizes(), "GearsModel::loss: ground truth ", gt.sizes(),
+GearsLoss GearsModelImpl::loss(const GearsOutput& out, const torch::Tensor& gt,
+                               const torch::Tensor& gt_init_in) const {
+  const torch::Tensor& gt_init = gt_init_in.defined() ? gt_init_in : gt;
+  TORCH_CHECK(gt.sizes() == out.init.sizes() && gt_init.sizes() == gt.sizes(),
+              "GearsModel::loss: ground truth ", gt.sizes(), " / ", gt_init.sizes(),
               " does not match the prediction ", out.init.sizes());
   // Eq. 2 and 12 over the 20 non-wrist joints.
-  auto mse = [&](const torch::Tensor& p) {
-    return (p.narrow(2, 1, kJoints - 1) - gt.narrow(2, 1, kJoints - 1)).pow(2).mean();
+  auto mse = [&](const torch::Tensor& p, const torch::Tensor& target) {
+    return (p.narrow(2, 1, kJoints - 1) - target.narrow(2, 1, kJoints - 1)).pow(2).mean();
   };
   GearsLoss l;
-  l.init = mse(out.init);
+  l.init = mse(out.init, gt_init);
   if (m_displacement) {
-    l.disp = mse(out.refined);
+    l.disp = mse(out.refined, gt);
     l.total = m_config.train.init_weight * l.init + m_config.train.disp_weight * l.disp;
   } else {
     l.disp = l.init.detach();

@@ -98,10 +98,10 @@ JointDisplacementNetImpl::JointDisplacementNetImpl(const JointDisplacementNetOpt
               .dropout(options.dropout())
               .mixer(options.mixer())));
   m_head = register_module("head", torch::nn::Linear(options.d_model(), 3));
-  // Displacements are millimetres to centimetres: start the refinement near the identity
-  // instead of the default init's metre-scale offsets, which dominate the first epochs.
+  // Start the refinement near the identity (outputs are in centimetres, GearsModel scales
+  // them to metres): the default init's offsets would dominate the first epochs.
   torch::NoGradGuard no_grad;
-  m_head->weight.mul_(0.01);
+  m_head->weight.mul_(0.1);
   m_head->bias.zero_();
 }
 

@@ -32,7 +32,7 @@ JointInitNetImpl::JointInitNetImpl(const JointInitNetOptions& options) : m_optio
     c = w;
   }
   torch::nn::Linear out(c, options.num_joints() * 3);
-  // Joints lie within ~20 cm of the wrist: a small initial output scale (metres).
+  // Outputs are in units of a hand length (GearsModel scales them to metres): start small.
   torch::NoGradGuard no_grad;
   out->weight.mul_(0.1);
   out->bias.zero_();

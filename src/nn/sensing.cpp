@@ -116,6 +116,35 @@ torch::Tensor stack_trajectory(const std::vector<const WindowInputs*>& windows) 
   return torch::stack(parts);
 }
 
+torch::Tensor retarget_to_hands(const torch::Tensor& joints_in,
+                                const std::vector<const WindowInputs*>& windows,
+                                const torch::Tensor& rest_skeleton) {
+  TORCH_CHECK(joints_in.dim() == 4 && joints_in.size(2) == 21 && joints_in.size(3) == 3,
+              "retarget_to_hands: joints must be [B,T,21,3], got ", joints_in.sizes());
+  const int64_t B = joints_in.size(0), T = joints_in.size(1);
+  TORCH_CHECK(static_cast<int64_t>(windows.size()) == B, "retarget_to_hands: ", windows.size(),
+              " windows for a batch of ", B);
+  bool any = false;
+  for (const WindowInputs* w : windows) any = any || w->rest.rows() > 0;
+  if (!any) return joints_in;
+  const torch::Tensor rest_t = rest_skeleton.to(torch::kCPU, torch::kFloat).contiguous();
+  const Points mean_rest = Eigen::Map<const Points>(rest_t.data_ptr<float>(), 21, 3);
+  torch::Tensor out = joints_in.detach().to(torch::kCPU, torch::kFloat).contiguous().clone();
+  float* p = out.data_ptr<float>();
+  for (int64_t b = 0; b < B; ++b) {
+    if (windows[b]->rest.rows() == 0) continue;
+    for (int64_t t = 0; t < T; ++t) {
+      Eigen::Map<Points> j(p + (b * T + t) * 63, 21, 3);
+      try {
+        j = retarget_joints(Points(j), mean_rest, windows[b]->rest, static_cast<int>(t));
+      } catch (const Error&) {
+        // Collapsed bones early in training: no frames to turn the offsets by.
+      }
+    }
+  }
+  return out.to(joints_in.device());
+}
+
 LocalSensing sense_locally(const torch::Tensor& joints_in,
                            const std::vector<const WindowInputs*>& windows,
                            const torch::Tensor& rest_skeleton, const ModelConfig& config) {
@@ -147,7 +176,7 @@ LocalSensing sense_locally(const torch::Tensor& joints_in,
     // be degenerate (collapsed bones); their frames fall back to the wrist's identity.
     std::vector<RigidTransform> frames(21);
     try {
-      const IkResult ik = solve_ik(j, rest, t);
+      const IkResult ik = solve_ik(j, windows[b]->rest.rows() ? windows[b]->rest : rest, t);
       for (int k = 0; k < 21; ++k) frames[k].R = ik.frames[k].topLeftCorner<3, 3>().cast<double>();
     } catch (const Error&) {
       for (int k = 0; k < 21; ++k) frames[k].R.setIdentity();

@@ -8,6 +8,7 @@
 
 #include "gears/data/mirror.hpp"
 #include "gears/data/sequence_synthesis.hpp"
+#include "gears/core/error.hpp"
 #include "gears/hand/pose_hand.hpp"
 
 namespace gears::synth_detail {
@@ -19,10 +20,11 @@ double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-/// The relaxed hand's joints in its wrist frame (no object within reach).
-Points relaxed_wrist_joints(const HandModel& hand) {
+/// The relaxed hand's joints in its wrist frame (no object within reach); `betas` empty: the
+/// mean shape.
+Points relaxed_wrist_joints(const HandModel& hand, const Eigen::VectorXf& betas) {
   HandPose pose;
-  pose.betas = Eigen::VectorXf::Zero(hand.num_betas());
+  pose.betas = betas.size() ? betas : Eigen::VectorXf::Zero(hand.num_betas());
   const Eigen::VectorXf mean = mean_hand_pose(hand);
   for (int k = 0; k < 15; ++k) pose.theta.row(k + 1) = mean.segment<3>(3 * k).transpose();
   const Points rest = pose_hand(hand, pose).joints;  // zero global pose: wrist frame = rest frame
@@ -62,7 +64,12 @@ void add_windows(const std::vector<int>& starts, const WindowJoints& joints, int
 }
 
 Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
-                 const ModelConfig& config, uint64_t seed) {
+                 const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas) {
+  GEARS_CHECK(betas.size() == 0 || betas.size() == hand.num_betas(), "the hand shape has ",
+              betas.size(), " values (hand_betas) but the hand model has ", hand.num_betas(),
+              " shape components");
+  for (Eigen::Index i = 0; i < betas.size(); ++i)
+    GEARS_CHECK(std::isfinite(betas[i]), "hand_betas[", i, "] is not finite");
   Scene s;
   s.left = left;
   s.hand = hand.side == "right" ? hand : hand.mirrored();
@@ -71,7 +78,9 @@ Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
   const Points rest = rest_skeleton(s.hand, Eigen::VectorXf::Zero(s.hand.num_betas()));
   s.rest = torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
   s.query = std::make_unique<MeshQuery>(s.mesh);
-  s.relaxed = relaxed_wrist_joints(s.hand);
+  s.betas = betas;
+  if (betas.size()) s.hand_rest = rest_skeleton(s.hand, betas);
+  s.relaxed = relaxed_wrist_joints(s.hand, betas);
   return s;
 }
 
@@ -88,8 +97,10 @@ WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory&
   // Sensors of every window (cube + trajectory), then both network halves batched.
   auto t0 = Clock::now();
   std::vector<WindowInputs> windows;
-  for (int s : starts)
+  for (int s : starts) {
     windows.push_back(prepare_window(wrist, object, scene.surfaces, s, W, config, seed));
+    windows.back().rest = scene.hand_rest;
+  }
   std::vector<const WindowInputs*> ptrs;
   for (const WindowInputs& w : windows) ptrs.push_back(&w);
   times.sensors += since(t0);
@@ -99,9 +110,12 @@ WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory&
   ckpt.model->eval();
   const torch::Device device = parse_device(config.device);
   t0 = Clock::now();
-  const torch::Tensor init =
+  const torch::Tensor mean_hand =
       ckpt.model->init_forward(stack_cube(ptrs).to(device), stack_trajectory(ptrs).to(device));
   times.networks += since(t0);
+  t0 = Clock::now();
+  const torch::Tensor init = retarget_to_hands(mean_hand, ptrs, scene.rest);
+  times.ik_and_local += since(t0);
   torch::Tensor joints = init;
   for (int it = 0; it < std::max(1, config.inference.refine_iterations); ++it) {
     t0 = Clock::now();

@@ -25,17 +25,23 @@ struct Scene {
   torch::Tensor rest;                ///< [21,3] rest skeleton the IK aligns to
   std::unique_ptr<MeshQuery> query;  ///< distance to the object, for the out-of-reach rule
   Points relaxed;                    ///< 21 by 3: the relaxed hand's joints in the wrist frame
+  /// The known hand shape (SynthesisOptions::hand_betas) and its rest skeleton (21 by 3);
+  /// both empty when the shape is unknown (the network's mean hand, the shape is fitted).
+  Eigen::VectorXf betas;
+  Points hand_rest;
 };
 
+/// `betas`: the known hand shape, or empty.
 Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
-                 const ModelConfig& config, uint64_t seed);
+                 const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas = {});
+
 
 /// A wrist or object trajectory given in the task's frame, in the scene's (right-handed) frame.
 Trajectory scene_trajectory(const Scene& scene, const Points& transl, const Points& orient,
                             double fps);
 
 /// World joints (#W by 63 each) of the windows starting at `starts`, W frames long: the
-/// JointInitNet joints and the refined ones. Frames past the trajectories' end repeat the last.
+/// JointInitNet joints (on the scene's hand when its shape is known) and the refined ones. Frames past the trajectories' end repeat the last.
 struct WindowJoints {
   std::vector<MatrixXfR> init, refined;
 };

@@ -34,7 +34,8 @@ struct StreamingSynthesizer::Impl {
        double fps, const SynthesisOptions& o)
       : ckpt(c),
         options(o),
-        scene(synth_detail::make_scene(mesh, hand, s == "left", c.model->config(), o.seed)),
+        scene(synth_detail::make_scene(mesh, hand, s == "left", c.model->config(), o.seed,
+                                       o.hand_betas)),
         side(s) {
     GEARS_CHECK(s == "right" || s == "left",
                 "streaming synthesis: side must be 'right' or 'left', got '", s, "'");
@@ -77,7 +78,8 @@ struct StreamingSynthesizer::Impl {
     }
     if (n == 0) return out;
     synth_detail::relax_out_of_reach(scene, wrist, object, emitted, options.reach, out.joints);
-    FitOptions fitting = options.fitting;
+    // A known shape is held; else the first chunk's fitted shape is kept for the rest.
+    FitOptions fitting = with_known_shape(options.fitting, scene.betas);
     if (betas.size() > 0) {
       fitting.fit_betas = false;
       fitting.init_betas = betas;

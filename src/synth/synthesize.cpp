@@ -72,6 +72,15 @@ Sequence read_task(const std::string& path) {
   s.wrist_orient = rows("wrist_orient");
   s.obj_transl = rows("obj_transl");
   s.obj_orient = rows("obj_orient");
+  if (j.contains("hand_betas")) {  // optional: the hand's known shape
+    GEARS_CHECK(j["hand_betas"].is_array(), path, ": key 'hand_betas' must be an array of numbers");
+    s.hand_betas.resize(static_cast<Eigen::Index>(j["hand_betas"].size()));
+    for (size_t i = 0; i < j["hand_betas"].size(); ++i) {
+      GEARS_CHECK(j["hand_betas"][i].is_number(), path, ": key 'hand_betas' entry ", i,
+                  " is not a number");
+      s.hand_betas[static_cast<Eigen::Index>(i)] = j["hand_betas"][i].get<float>();
+    }
+  }
   s.validate(path);
   return s;
 }
@@ -89,8 +98,10 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
     }
   }
   const ModelConfig& config = ckpt.model->config();
-  const synth_detail::Scene scene =
-      synth_detail::make_scene(mesh_in, hand_in, task.side == "left", config, options.seed);
+  const Eigen::VectorXf& betas =
+      options.hand_betas.size() || options.ignore_task_shape ? options.hand_betas : task.hand_betas;
+  const synth_detail::Scene scene = synth_detail::make_scene(mesh_in, hand_in, task.side == "left",
+                                                             config, options.seed, betas);
   const Trajectory wrist =
       synth_detail::scene_trajectory(scene, task.wrist_pos, task.wrist_orient, task.fps);
   const Trajectory object =
@@ -121,7 +132,8 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   Sequence out = task;
   out.joints = refined;
   out.joints_init = initial;
-  synth_detail::fit_and_finish(scene, wrist, 0, options, options.fitting, out, times);
+  synth_detail::fit_and_finish(scene, wrist, 0, options,
+                               with_known_shape(options.fitting, scene.betas), out, times);
   times.total = since(t_start);
   if (timings) *timings = times;
   return out;

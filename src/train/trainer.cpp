@@ -25,6 +25,7 @@ namespace gears {
 struct Trainer::Batch {
   std::vector<WindowInputs> inputs;
   torch::Tensor cube, trajectory, gt;  // [B,T,N,6], [B,T,F], [B,T,21,3]
+  torch::Tensor gt_mean_hand;          // [B,T,21,3]: gt on the mean hand, JointInitNet's target
   std::vector<const WindowInputs*> pointers() const {
     std::vector<const WindowInputs*> p;
     for (const WindowInputs& w : inputs) p.push_back(&w);
@@ -83,21 +84,27 @@ Trainer::Batch Trainer::make_batch(const TrainingSet& set, const std::vector<Win
   const int T = m_config.train.window;
   Batch batch;
   batch.inputs.reserve(refs.size());
-  std::vector<torch::Tensor> gts;
+  std::vector<torch::Tensor> gts, gts_mean;
   for (size_t i = 0; i < refs.size(); ++i) {
     const TrainingSequence& s = set.sequences[refs[i].first];
     const int start = refs[i].second;
     batch.inputs.push_back(prepare_window(s.wrist, s.object_trajectory, set.surfaces.at(s.object),
                                           start, T, m_config, seed + i));
-    MatrixXfR rows(T, s.joints.cols());
-    for (int t = 0; t < T; ++t) rows.row(t) = s.joints.row(std::min(start + t, s.num_frames() - 1));
-    gts.push_back(joints_to_wrist_frame(rows, batch.inputs.back().wrist));
+    batch.inputs.back().rest = s.rest;
+    auto window_of = [&](const MatrixXfR& joints) {
+      MatrixXfR rows(T, joints.cols());
+      for (int t = 0; t < T; ++t) rows.row(t) = joints.row(std::min(start + t, s.num_frames() - 1));
+      return joints_to_wrist_frame(rows, batch.inputs.back().wrist);
+    };
+    gts.push_back(window_of(s.joints));
+    gts_mean.push_back(s.rest.rows() ? window_of(s.mean_hand_joints) : gts.back());
   }
   const torch::Device device = parse_device(m_config.device);
   const auto ptrs = batch.pointers();
   batch.cube = stack_cube(ptrs).to(device);
   batch.trajectory = stack_trajectory(ptrs).to(device);
   batch.gt = torch::stack(gts).to(device);
+  batch.gt_mean_hand = torch::stack(gts_mean).to(device);
   return batch;
 }
 
@@ -153,11 +160,13 @@ EpochRecord Trainer::train_epoch(int epoch) {
     GearsOutput out;
     out.init = m_model->init_forward(batch.cube, batch.trajectory);
     const auto t_sense = Clock::now();
-    const LocalSensing sensing =
-        sense_locally(out.init.detach(), batch.pointers(), m_rest_skeleton, m_config);
+    // Mean-hand joints onto each clip's own hand, then IK and the joint-local sensor there.
+    const torch::Tensor on_hand = retarget_to_hands(out.init.detach(), batch.pointers(),
+                                                    m_rest_skeleton);
+    const LocalSensing sensing = sense_locally(on_hand, batch.pointers(), m_rest_skeleton, m_config);
     rec.local_sensing_seconds += seconds_since(t_sense);
-    out.refined = m_model->refine_forward(sensing, out.init);
-    const GearsLoss loss = m_model->loss(out, batch.gt);
+    out.refined = m_model->refine_forward(sensing, on_hand);
+    const GearsLoss loss = m_model->loss(out, batch.gt, batch.gt_mean_hand);
     m_optimizer->zero_grad();
     loss.total.backward();
     m_dist->average_gradients(m_model->parameters());
@@ -167,7 +176,7 @@ EpochRecord Trainer::train_epoch(int epoch) {
     const int n = static_cast<int>(batch.inputs.size());
     const double l = loss.total.item<double>();
     loss_sum += l * n;
-    init_sum += mean_joint_error(out.init, batch.gt) * n;
+    init_sum += mean_joint_error(on_hand, batch.gt) * n;
     refined_sum += mean_joint_error(out.refined, batch.gt) * n;
     windows += n;
     rec.lr = lr;
@@ -204,7 +213,8 @@ ValidationResult Trainer::validate() {
       refs.push_back(m_val.windows[i]);
     if (refs.empty()) continue;
     Batch batch = make_batch(m_val, refs, 424242 + begin);  // fixed seeds: comparable epochs
-    torch::Tensor joints = m_model->init_forward(batch.cube, batch.trajectory);
+    torch::Tensor joints = retarget_to_hands(m_model->init_forward(batch.cube, batch.trajectory),
+                                             batch.pointers(), m_rest_skeleton);
     init_sum += mean_joint_error(joints, batch.gt) * refs.size();
     for (int it = 0; it < std::max(1, m_config.inference.refine_iterations); ++it)
       joints = m_model->refine_forward(

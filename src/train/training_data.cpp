@@ -8,6 +8,8 @@
 #include "gears/core/progress.hpp"
 #include "gears/data/dataset.hpp"
 #include "gears/data/mirror.hpp"
+#include "gears/hand/ik.hpp"
+#include "gears/hand/pose_hand.hpp"
 
 namespace gears {
 
@@ -32,7 +34,8 @@ std::vector<int> window_starts(int T, int window, int stride) {
 }
 
 void TrainingSet::add(const Sequence& seq_in, const std::string& name, const std::string& object,
-                      const TriangleMesh& mesh_in, const ModelConfig& config) {
+                      const TriangleMesh& mesh_in, const ModelConfig& config,
+                      const HandModel* hand) {
   seq_in.validate(name);
   GEARS_CHECK(seq_in.has_joints(), name,
               ": key 'joints' is missing; training needs ground-truth joints");
@@ -49,6 +52,16 @@ void TrainingSet::add(const Sequence& seq_in, const std::string& name, const std
   s.joints = seq_in.joints;
   if (left) {
     for (int k = 0; k < s.joints.cols(); k += 3) s.joints.col(k) *= -1.0f;
+  }
+  if (hand && seq_in.hand_betas.size() == hand->num_betas()) {
+    s.rest = rest_skeleton(*hand, seq_in.hand_betas);
+    const Points mean_rest = rest_skeleton(*hand, Eigen::VectorXf::Zero(hand->num_betas()));
+    s.mean_hand_joints.resize(s.joints.rows(), 63);
+    for (Eigen::Index t = 0; t < s.joints.rows(); ++t) {
+      const Points j = Eigen::Map<const Points>(s.joints.row(t).data(), 21, 3);
+      const Points m = retarget_joints(j, s.rest, mean_rest, static_cast<int>(t));
+      s.mean_hand_joints.row(t) = Eigen::Map<const Eigen::RowVectorXf>(m.data(), 63);
+    }
   }
   if (!surfaces.count(s.object)) {
     const uint64_t seed = name_seed(s.object);
@@ -69,7 +82,7 @@ void TrainingSet::make_windows(int window, int stride) {
 namespace gears {
 
 TrainingSet load_training_set(const std::string& dataset_dir, const std::string& split,
-                              const ModelConfig& config) {
+                              const ModelConfig& config, const HandModel* hand) {
   const Dataset dataset = Dataset::open(dataset_dir);
   TrainingSet set;
   std::map<std::string, TriangleMesh> meshes;  // by mesh path: each is read once
@@ -82,7 +95,7 @@ TrainingSet load_training_set(const std::string& dataset_dir, const std::string&
     if (!config.data.use_synthetic && e.grasp >= 0) continue;
     const std::string mesh = dataset.mesh_path(i);
     if (!meshes.count(mesh)) meshes.emplace(mesh, TriangleMesh::load(mesh));
-    set.add(dataset.read(i), dataset.path(i), mesh, meshes.at(mesh), config);
+    set.add(dataset.read(i), dataset.path(i), mesh, meshes.at(mesh), config, hand);
     bar.tick();
   }
   return set;

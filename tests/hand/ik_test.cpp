@@ -193,3 +193,47 @@ TEST(OpenHand, IkRoundTrip) {
 
 }  // namespace
 }  // namespace gears
+
+namespace gears {
+namespace {
+
+/// Wrist-relative joints (the wrist row becomes zero).
+Points about_wrist(Points j) {
+  const Eigen::RowVector3f w = j.row(0);
+  for (int k = 0; k < kNumJoints; ++k) j.row(k) -= w;
+  return j;
+}
+
+TEST(OpenHand, RetargetMovesAPoseToAnotherShape) {
+  const HandModel* open = test::open_right_hand();
+  if (!open) GTEST_SKIP() << "assets/hands/open_right.npz not generated yet";
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  const Points mean_rest = rest_skeleton(*open, Eigen::VectorXf::Zero(open->num_betas()));
+  float worst = 0, worst_tip = 0, moved = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    HandPose shaped = twist_free_pose(*open, rng);
+    for (int s = 0; s < open->num_betas(); ++s) shaped.betas[s] = n(rng);
+    HandPose mean = shaped;
+    mean.betas.setZero();
+    const Points from = pose_hand(*open, shaped).joints;
+    const Points to = about_wrist(pose_hand(*open, mean).joints);
+    const Points rest = rest_skeleton(*open, shaped.betas);
+    const Points out = about_wrist(retarget_joints(from, rest, mean_rest));
+    for (int k = 1; k < kNumJoints; ++k) {
+      const float e = (out.row(k) - to.row(k)).norm();
+      (k >= 16 ? worst_tip : worst) = std::max(k >= 16 ? worst_tip : worst, e);
+      moved = std::max(moved, (about_wrist(from).row(k) - to.row(k)).norm());
+    }
+    // Back again, and the identity on equal skeletons.
+    const Points back = retarget_joints(retarget_joints(from, rest, mean_rest), mean_rest, rest);
+    EXPECT_LT((back - from).cwiseAbs().maxCoeff(), 1e-4f);
+    EXPECT_LT((retarget_joints(from, rest, rest) - from).cwiseAbs().maxCoeff(), 1e-6f);
+  }
+  EXPECT_GT(moved, 5e-3f) << "the shapes should differ by millimetres";
+  EXPECT_LT(worst, 2e-4f);
+  EXPECT_LT(worst_tip, 2e-3f);  // tips are skinned vertices, see IkRoundTrip
+}
+
+}  // namespace
+}  // namespace gears

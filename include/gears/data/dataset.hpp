@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gears/core/sequence.hpp"
+#include "gears/hand/hand_model.hpp"
 
 namespace gears {
 
@@ -106,5 +107,9 @@ class Dataset {
 /// seed, objects and sequences per split and side, shards complete, frames and 30/15 windows,
 /// the grasp-quality distribution and the rejection counts of the run.
 std::string describe_dataset(const std::string& dir);
+
+/// The right hand of a dataset: its shipped right_hand file, else `fallback` (a path, or empty
+/// for the open hand).
+HandModel dataset_right_hand(const Dataset& dataset, const std::string& fallback = "");
 
 }  // namespace gears

@@ -22,8 +22,11 @@ namespace gears {
 HandMotion pose_motion(const HandModel& hand, const Eigen::VectorXf& betas, const Points& orient,
                        const MatrixXfR& pose, const Points& transl);
 
-/// The relaxed hand on the task's wrist: zero shape, mean_hand_pose, global orientation
-/// = wrist_orient and the wrist joint on wrist_pos. No network, no object.
+/// The task's known hand shape: its hand_betas when they fit `hand`, else empty (unknown).
+Eigen::VectorXf known_shape(const HandModel& hand, const Sequence& task);
+
+/// The relaxed hand on the task's wrist: the known shape (else zero), mean_hand_pose, global
+/// orientation = wrist_orient and the wrist joint on wrist_pos. No network, no object.
 HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task);
 
 /// A joints-only prediction made a mesh: fit_hand to the #T by 63 joints, then every frame

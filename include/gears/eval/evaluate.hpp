@@ -125,6 +125,10 @@ struct DatasetEvalOptions {
   std::string split = "test";
   int max_sequences = -1;     ///< the first N of the split (< 0: all)
   bool include_truth = true;  ///< also measure the ground truth itself (PD/IV of the data)
+  /// The tasks keep the clip's hand_betas: the hand is known (the paper's input is the wrist of
+  /// "the target MANO hand"), its shape given to every method. False: the shape is unknown,
+  /// every method predicts the mean hand and fits the shape.
+  bool known_shape = true;
   bool progress = true;       ///< progress bar on stderr
 };
 
@@ -133,6 +137,7 @@ struct EvalReport {
   std::string dataset;  ///< folder
   std::string split;
   EvalOptions options;
+  bool known_shape = true;  ///< DatasetEvalOptions::known_shape of the run
   std::vector<MethodInfo> methods;        ///< in row order
   std::vector<SequenceMetrics> rows;      ///< per method and sequence
   std::vector<MetricSummary> overall;     ///< one per method, methods' order
@@ -140,10 +145,6 @@ struct EvalReport {
   /// Fills overall and per_object from rows.
   void summarize_rows();
 };
-
-/// The right hand of a dataset: its shipped right_hand file, else `fallback` (a path, or empty
-/// for the open hand).
-HandModel dataset_right_hand(const Dataset& dataset, const std::string& fallback = "");
 
 /// A ground-truth clip in the right-hand frame: a left clip is mirrored (mirror_sequence with
 /// `right.mirrored()` as its model); a right one is returned as is.
@@ -153,8 +154,8 @@ Sequence right_handed(const Sequence& clip, const HandModel& right);
 /// posed from its parameters (hand_betas, hand_orient, hand_pose, hand_transl).
 HandMotion clip_motion(const Sequence& clip, const HandModel& hand);
 
-/// The inputs of a clip: the clip without hand keys.
-Sequence task_of(const Sequence& clip);
+/// The inputs of a clip: the clip without hand keys, except hand_betas when `keep_shape`.
+Sequence task_of(const Sequence& clip, bool keep_shape = false);
 
 /// Evaluates every group on the first max_sequences clips of the split: each clip is made
 /// right-handed (metrics do not change under mirroring), its object loaded once per object,

@@ -35,6 +35,10 @@ struct FitOptions {
   Eigen::VectorXf init_betas;     ///< starting shape (#S or empty = zero)
 };
 
+/// `options` with a known hand shape held fixed (fit_betas off, init_betas = betas);
+/// unchanged when `betas` is empty (the shape is fitted).
+FitOptions with_known_shape(FitOptions options, const Eigen::VectorXf& betas);
+
 /// Result of fit_hand: DESIGN §4 hand keys plus the fitted joints.
 struct FitResult {
   Eigen::VectorXf betas;  ///< #S, shared by all frames

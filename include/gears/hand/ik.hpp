@@ -32,6 +32,15 @@ struct IkResult {
 /// non-finite joint, a bone shorter than 1e-6 m (in either skeleton), or collinear palm bones.
 IkResult solve_ik(const Points& joints, const Points& rest, int frame = 0);
 
+/// The same pose on another hand shape: every bone keeps its posed direction and length
+/// deviation and takes the other skeleton's rest offset, turned by its parent's template frame
+/// (Eq. 4): j'_k = j'_pa + (j_k − j_pa) + G_pa (r'_k − r'_pa − (r_k − r_pa)), G_pa from
+/// solve_ik(joints, rest_from). Exact for a hand posed with rest_from's shape whenever the shape
+/// moves bones along themselves (lengths) or the palm rigidly; the identity when the two
+/// skeletons are equal. Throws gears::Error as solve_ik does.
+Points retarget_joints(const Points& joints, const Points& rest_from, const Points& rest_to,
+                       int frame = 0);
+
 /// Translation that places the IK pose's wrist on the target wrist: with theta from
 /// solve_ik and the same β, pose_hand(...).joints.row(0) == joints.row(0).
 Vec3 ik_translation(const Points& joints, const Points& rest);

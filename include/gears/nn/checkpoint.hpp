@@ -15,7 +15,7 @@ namespace gears {
 
 /// Archive entries of a checkpoint (format version 1): an int64 format tag, the config and the
 /// metadata as UTF-8 JSON bytes in uint8 tensors, and the weights as a nested archive.
-inline constexpr std::int64_t kCheckpointFormat = 1;
+inline constexpr std::int64_t kCheckpointFormat = 2;  ///< 2: network units (gears_model.cpp)
 inline constexpr const char* kCheckpointFormatKey = "gears_checkpoint_format";
 inline constexpr const char* kCheckpointConfigKey = "gears_config_json";
 inline constexpr const char* kCheckpointMetaKey = "gears_meta_json";

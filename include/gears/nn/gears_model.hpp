@@ -61,8 +61,10 @@ class GearsModelImpl : public torch::nn::Module {
   GearsOutput forward(const torch::Tensor& cube_points, const torch::Tensor& trajectory,
                       const LocalSensingFn& sense);
 
-  /// Eq. 2 and 12 against gt [B,T,21,3] (wrist frame).
-  GearsLoss loss(const GearsOutput& out, const torch::Tensor& gt) const;
+  /// Eq. 2 and 12 against gt [B,T,21,3] (wrist frame). `gt_init`, when defined, is the
+  /// JointInitNet's own target (the ground truth on the mean hand, retarget_to_hands).
+  GearsLoss loss(const GearsOutput& out, const torch::Tensor& gt,
+                 const torch::Tensor& gt_init = {}) const;
 
   const ModelConfig& config() const { return m_config; }
 

@@ -34,6 +34,9 @@ struct WindowInputs {
   std::vector<RigidTransform> object_in_wrist;  ///< T object poses in each frame's wrist frame
   std::vector<RigidTransform> wrist;            ///< T wrist poses (world), to go back to world
   ObjectSurfaces surfaces;
+  /// The hand's rest skeleton (21 by 3) when its shape is known (Sequence::hand_betas); empty:
+  /// the model's mean hand. The IK aligns to it and retarget_to_hands moves poses onto it.
+  Points rest;
 };
 
 /// Reads the cube sensor and the trajectory features for frames [start, start + T) (clamped
@@ -54,7 +57,16 @@ MatrixXfR joints_to_world(const torch::Tensor& wrist_joints,
 torch::Tensor stack_cube(const std::vector<const WindowInputs*>& windows);
 torch::Tensor stack_trajectory(const std::vector<const WindowInputs*>& windows);
 
-/// IK of the (detached) joints [B,T,21,3] against the rest skeleton [21,3] gives each joint's
+/// The JointInitNet predicts joints of the mean hand (the rest skeleton [21,3]); a window
+/// whose hand shape is known (WindowInputs::rest) gets them moved onto that hand's skeleton
+/// (retarget_joints), so its knuckles and bone lengths are the hand's own. joints [B,T,21,3],
+/// wrist frame; windows without a shape keep theirs; a degenerate frame stays as it is.
+torch::Tensor retarget_to_hands(const torch::Tensor& joints,
+                                const std::vector<const WindowInputs*>& windows,
+                                const torch::Tensor& rest_skeleton);
+
+/// IK of the (detached) joints [B,T,21,3] against the rest skeleton [21,3] (a window's own
+/// WindowInputs::rest when it has one) gives each joint's
 /// template frame T_k (Eq. 3–4); the joint-local sensor reads the window's object around
 /// each joint in T_k (Eq. 5–6). Origins are the wrist (zero), so the joint embedding sees
 /// R_kᵀ j_k (Eq. 7).

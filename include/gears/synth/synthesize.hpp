@@ -21,6 +21,12 @@ struct SynthesisOptions {
   bool write_vertices = false;  ///< also fill Sequence::verts
   FitOptions fitting;
   uint64_t seed = 0;  ///< cube-sensor draws
+  /// The known shape of the hand (as many values as the hand model has shape components):
+  /// the JointInitNet's mean-hand joints are moved onto this hand's skeleton, the IK aligns
+  /// to it and fitting keeps it. Empty: synthesize() takes the task's hand_betas when it has
+  /// them (unless ignore_task_shape), else the shape is unknown and fitted (paper §3.4).
+  Eigen::VectorXf hand_betas;
+  bool ignore_task_shape = false;
   /// Beyond this distance (m) from the object surface a frame counts as out of reach: the
   /// hand takes its relaxed pose there instead of the network's guess.
   double reach = 0.25;
@@ -31,8 +37,8 @@ struct SynthesisTimings {
   double sensors = 0, networks = 0, ik_and_local = 0, fitting = 0, total = 0;
 };
 
-/// Synthesises the hand of `task` (its inputs: wrist and object trajectories; any hand keys
-/// are ignored) with the object mesh `mesh` (template frame). Left hands are mirrored to the
+/// Synthesises the hand of `task` (its inputs: wrist and object trajectories, and hand_betas
+/// when the hand's shape is known; other hand keys are ignored) with the object mesh `mesh` (template frame). Left hands are mirrored to the
 /// right for the network and back. Returns the task with joints, joints_init and, when
 /// fitting, hand_betas/hand_orient/hand_pose/hand_transl (and verts) filled.
 Sequence synthesize(const Sequence& task, const TriangleMesh& mesh, Checkpoint& model,

@@ -11,6 +11,7 @@
 
 #include "gears/core/sequence.hpp"
 #include "gears/geometry/triangle_mesh.hpp"
+#include "gears/hand/hand_model.hpp"
 #include "gears/nn/sensing.hpp"
 
 namespace gears {
@@ -22,6 +23,11 @@ struct TrainingSequence {
   Trajectory wrist;    ///< world wrist poses (right hand)
   Trajectory object_trajectory;
   MatrixXfR joints;  ///< #T by 63 ground-truth joints, world frame
+  /// The hand's rest skeleton (21 by 3) when the clip gives its shape (hand_betas), else empty.
+  Points rest;
+  /// With `rest`: the ground truth moved onto the mean hand (retarget_joints), the target of the
+  /// JointInitNet, which predicts mean-hand joints; else empty (the JointInitNet learns `joints`).
+  MatrixXfR mean_hand_joints;
   int num_frames() const { return wrist.size(); }
 };
 
@@ -35,9 +41,10 @@ struct TrainingSet {
   std::vector<WindowRef> windows;
 
   /// Adds a clip (validated; a left hand is mirrored in x, the mesh with it) whose object
-  /// mesh is `mesh` under the key `object`.
+  /// mesh is `mesh` under the key `object`. With `hand` (the right hand the data was made
+  /// with) a clip's hand_betas become its known shape (TrainingSequence::rest).
   void add(const Sequence& seq, const std::string& name, const std::string& object,
-           const TriangleMesh& mesh, const ModelConfig& config);
+           const TriangleMesh& mesh, const ModelConfig& config, const HandModel* hand = nullptr);
   /// Cuts every sequence into windows of `window` frames `stride` apart; a sequence shorter
   /// than a window gives one window (padded by repeating its last frame).
   void make_windows(int window, int stride);
@@ -46,8 +53,9 @@ struct TrainingSet {
 /// Window starts for a sequence of T frames.
 std::vector<int> window_starts(int T, int window, int stride);
 
-/// Loads split `split` ("train", "val", "test") of a gears dataset folder.
+/// Loads split `split` ("train", "val", "test") of a gears dataset folder; `hand` as in
+/// TrainingSet::add.
 TrainingSet load_training_set(const std::string& dataset_dir, const std::string& split,
-                              const ModelConfig& config);
+                              const ModelConfig& config, const HandModel* hand = nullptr);
 
 }  // namespace gears
