@@ -8,13 +8,8 @@ namespace gears {
 
 namespace {
 
-// Network units. The sensors and joints are in metres (DESIGN §3), where a fingertip's 1 cm
-// to the surface is 0.01 next to unit normals and 6D rotations: the first layers then see
-// the positions 10–100× weaker than the directions, and Adam's fixed step size needs
-// thousands of steps to grow those weights. So every length is divided by its natural scale
-// at the model's boundary, and the outputs are multiplied back.
-constexpr double kHandScale = 0.1;          ///< m: joints and trajectory offsets, ~a hand length
-constexpr double kDisplacementScale = 0.01;  ///< m: displacements are millimetres to centimetres
+constexpr double kHandScale = GearsModelImpl::kHandScale;  // network units, see the header
+constexpr double kDisplacementScale = GearsModelImpl::kDisplacementScale;
 
 /// Multiplies channels [0, 3) of the last dimension by `scale` (xyz; normals and masks stay).
 torch::Tensor scale_xyz(const torch::Tensor& x, double scale) {
@@ -27,6 +22,8 @@ torch::Tensor scale_xyz(const torch::Tensor& x, double scale) {
 /// (lengths), then a 6D rotation (trajectory_features.cpp).
 torch::Tensor scale_trajectory(const torch::Tensor& x) {
   const std::int64_t n = TrajectoryConfig::kValuesPerSample;
+  TORCH_CHECK(x.dim() == 3 && x.size(2) % n == 0, "GearsModel: trajectory features must be ",
+              "[B,T,F] with F a multiple of ", n, ", got ", x.sizes());
   std::vector<double> s(static_cast<size_t>(n), 1.0);
   for (int c = 0; c < 6; ++c) s[c] = 1.0 / kHandScale;
   const torch::Tensor per_sample = torch::tensor(s, x.options());
@@ -145,9 +142,12 @@ GearsLoss GearsModelImpl::loss(const GearsOutput& out, const torch::Tensor& gt,
   TORCH_CHECK(gt.sizes() == out.init.sizes() && gt_init.sizes() == gt.sizes(),
               "GearsModel::loss: ground truth ", gt.sizes(), " / ", gt_init.sizes(),
               " does not match the prediction ", out.init.sizes());
-  // Eq. 2 and 12 over the 20 non-wrist joints.
+  // Eq. 2 and 12 over the 20 non-wrist joints, in cm²: in m² the gradients of the deeper
+  // displacement layers fall to ~1e-9, where Adam's ε (1e-8) damps their steps.
   auto mse = [&](const torch::Tensor& p, const torch::Tensor& target) {
-    return (p.narrow(2, 1, kJoints - 1) - target.narrow(2, 1, kJoints - 1)).pow(2).mean();
+    return ((p.narrow(2, 1, kJoints - 1) - target.narrow(2, 1, kJoints - 1)) / kDisplacementScale)
+        .pow(2)
+        .mean();
   };
   GearsLoss l;
   l.init = mse(out.init, gt_init);

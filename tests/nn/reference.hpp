@@ -35,15 +35,24 @@ inline torch::Tensor point_mlp(torch::Tensor x, const Params& p, const std::stri
 /// cube [B,T,N,6], traj [B,T,F] → [B,T,21,3].
 inline torch::Tensor ref_init(const ModelConfig& c, const Params& p, const torch::Tensor& cube,
                               const torch::Tensor& traj) {
+  // Network units (GearsModelImpl::kHandScale): cube xyz over half the side, trajectory
+  // lengths (the first 6 of every 12 values) over the hand scale.
+  const double hand = GearsModelImpl::kHandScale;
+  const torch::Tensor xyz = cube.narrow(-1, 0, 3) * (2.0 / c.cube.side);
+  const torch::Tensor cube_n = torch::cat({xyz, cube.narrow(-1, 3, 3)}, -1);
+  const auto F = traj.size(-1);
+  const torch::Tensor ts = traj.reshape({traj.size(0), traj.size(1), F / 12, 12});
+  const torch::Tensor traj_n =
+      torch::cat({ts.narrow(-1, 0, 6) / hand, ts.narrow(-1, 6, 6)}, -1).reshape(traj.sizes());
   const torch::Tensor h =
-      point_mlp(cube, p, "joint_init.encoder.mlp", c.joint_init.encoder_hidden.size());
+      point_mlp(cube_n, p, "joint_init.encoder.mlp", c.joint_init.encoder_hidden.size());
   const torch::Tensor feat = lin(std::get<0>(h.max(2)), p, "joint_init.encoder.out");
-  torch::Tensor x = torch::cat({feat, traj}, -1);
+  torch::Tensor x = torch::cat({feat, traj_n}, -1);
   std::size_t idx = 0;
   for (std::size_t i = 0; i < c.joint_init.head_hidden.size(); ++i, idx += 4)
     x = torch::relu(ln(lin(x, p, "joint_init.head." + std::to_string(idx)), p,
                        "joint_init.head." + std::to_string(idx + 1)));
-  x = lin(x, p, "joint_init.head." + std::to_string(idx));
+  x = hand * lin(x, p, "joint_init.head." + std::to_string(idx));
   const auto B = cube.size(0), T = cube.size(1);
   x = x.view({B, T, 20, 3});
   return torch::cat({torch::zeros({B, T, 1, 3}), x}, 2);
@@ -118,11 +127,18 @@ inline torch::Tensor ref_refine(const ModelConfig& c, const Params& p, const Loc
   const torch::Tensor R = s.rotations;
   const torch::Tensor local_joint =
       torch::matmul(R.transpose(-1, -2), (joints - s.origins).unsqueeze(-1)).squeeze(-1);
-  torch::Tensor e = lin(torch::relu(lin(local_joint, p, "embed.mlp.0")), p, "embed.mlp.2");
-  const torch::Tensor f = c.use_local_features()
-                              ? ref_local(c, p, s.points)
-                              : torch::zeros({joints.size(0), joints.size(1), 21, c.local_net.out});
-  const torch::Tensor dbar = ref_local_displacements(c, p, "displacement", torch::cat({f, e}, -1));
+  // Network units: joints over the hand scale, local xyz over the radius, displacements back.
+  torch::Tensor e = lin(torch::relu(lin(local_joint / GearsModelImpl::kHandScale, p,
+                                        "embed.mlp.0")),
+                        p, "embed.mlp.2");
+  torch::Tensor f = torch::zeros({joints.size(0), joints.size(1), 21, c.local_net.out});
+  if (c.use_local_features()) {
+    const torch::Tensor pts = torch::cat(
+        {s.points.narrow(-1, 0, 3) / c.local.radius, s.points.narrow(-1, 3, 4)}, -1);
+    f = ref_local(c, p, pts);
+  }
+  const torch::Tensor dbar = GearsModelImpl::kDisplacementScale *
+                             ref_local_displacements(c, p, "displacement", torch::cat({f, e}, -1));
   torch::Tensor dw = torch::matmul(R, dbar.unsqueeze(-1)).squeeze(-1);
   dw.select(2, 0).zero_();
   return joints + dw;

@@ -120,7 +120,7 @@ TEST(Distributed, TwoProcessesMatchOneWithTheCombinedBatch) {
     torch::load(p, dir + "/params" + std::to_string(rank) + ".pt");
     ASSERT_EQ(p.sizes(), single.sizes());
     const float diff = (p - single).abs().max().item<float>();
-    EXPECT_LT(diff, 1e-5f) << "rank " << rank << " differs from one process by " << diff;
+    EXPECT_LT(diff, 1e-5f) << "rank " << rank << " differs from one process by " << diff << " at " << (p - single).abs().argmax().item<int64_t>() << " of " << p.numel() << ", " << ((p - single).abs() > 1e-5).sum().item<int64_t>() << " over 1e-5";
   }
   // The steps moved the parameters: a run that did nothing would also agree.
   const torch::Tensor initial = [&] {

@@ -32,7 +32,7 @@ struct GearsOutput {
   torch::Tensor refined;  ///< [B,T,21,3] init (detached) + displacements (Eq. 11–12)
 };
 
-/// The loss of Eq. 2 and 12 and its parts.
+/// The loss of Eq. 2 and 12 and its parts, mean squared joint errors in cm².
 struct GearsLoss {
   torch::Tensor total;  ///< init_weight·init + disp_weight·disp (disp dropped without the net)
   torch::Tensor init;   ///< MSE of the initial joints over the 20 non-wrist joints
@@ -43,6 +43,15 @@ struct GearsLoss {
 class GearsModelImpl : public torch::nn::Module {
  public:
   static constexpr int kJoints = 21;
+  /// Network units (the sensors and joints are in metres, DESIGN §3): a fingertip's 1 cm to
+  /// the surface is 0.01 next to unit normals and 6D rotations, so the first layers would see
+  /// positions 10–100× weaker than directions, and Adam's fixed step size needs thousands of
+  /// steps to grow those weights. Each length is divided by its natural scale at the model's
+  /// boundary and the outputs multiplied back: cube points by half the cube side, local points
+  /// by the sensor radius, joints and trajectory offsets by kHandScale, displacements by
+  /// kDisplacementScale.
+  static constexpr double kHandScale = 0.1;           ///< m, about a hand length
+  static constexpr double kDisplacementScale = 0.01;  ///< m, displacements are mm to cm
 
   explicit GearsModelImpl(const ModelConfig& config);
 
