@@ -271,4 +271,15 @@ TEST(EvalBaselines, RelaxedHandSitsOnTheWrist) {
       EXPECT_LT((a - b).norm(), 1e-5);
     }
   }
+  // With the task's hand shape known, the relaxed hand is that hand: same wrist, its palm.
+  task.hand_betas = Eigen::VectorXf::Zero(hand.num_betas());
+  task.hand_betas[0] = 2.0f;
+  const HandMotion big = relaxed_hand_motion(hand, task);
+  const Points rest = rest_skeleton(hand, task.hand_betas);
+  for (int t = 0; t < T; ++t) {
+    EXPECT_LT((big.joints.block<1, 3>(t, 0) - task.wrist_pos.row(t)).norm(), 1e-5f);
+    const float knuckle = (big.joints.block<1, 3>(t, 3 * 4) - big.joints.block<1, 3>(t, 0)).norm();
+    EXPECT_NEAR(knuckle, (rest.row(4) - rest.row(0)).norm(), 1e-5f);  // the middle knuckle
+    EXPECT_GT(knuckle, (m.joints.block<1, 3>(t, 3 * 4) - m.joints.block<1, 3>(t, 0)).norm());
+  }
 }

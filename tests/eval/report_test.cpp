@@ -57,12 +57,14 @@ void expect_same(double a, double b) {
 }  // namespace
 
 TEST(EvalReport, JsonRoundTripKeepsEveryNumber) {
-  const EvalReport r = sample_report();
+  EvalReport r = sample_report();
+  r.known_shape = false;
   ASSERT_EQ(r.overall.size(), 3u);
   ASSERT_EQ(r.per_object.size(), 6u);
   const EvalReport back = parse_report_json(report_json(r));
   EXPECT_EQ(back.dataset, r.dataset);
   EXPECT_EQ(back.split, r.split);
+  EXPECT_FALSE(back.known_shape);
   EXPECT_EQ(back.options.frame_step, 3);
   EXPECT_DOUBLE_EQ(back.options.voxel_pitch, 0.004);
   ASSERT_EQ(back.methods.size(), r.methods.size());

@@ -11,6 +11,8 @@
 #include "gears/data/mirror.hpp"
 #include "gears/geometry/primitives.hpp"
 #include "gears/hand/default_hand.hpp"
+#include "gears/hand/ik.hpp"
+#include "gears/hand/pose_hand.hpp"
 #include "synth/synth_test_util.hpp"
 
 using namespace gears;
@@ -96,4 +98,45 @@ TEST(Synthesize, BadInputIsAClearError) {
   Sequence short_obj = test::task(10);
   short_obj.obj_transl.conservativeResize(8, 3);
   EXPECT_THROW(synthesize(short_obj, icosphere(0.04f, 2), ck, hand), Error);
+}
+
+TEST(Synthesize, AKnownHandShapeIsUsedAndHeld) {
+  Checkpoint ck = test::tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  Sequence task = test::task(10);  // one window: no blending between windows
+  task.hand_betas = Eigen::VectorXf::Constant(hand.num_betas(), 0.5f);
+  task.hand_betas[0] = 1.5f;
+  SynthesisOptions o;
+  o.fitting.adam_steps = 20;
+  o.fitting.lbfgs_steps = 10;
+  const TriangleMesh sphere = icosphere(0.04f, 3);
+  const Sequence known = synthesize(task, sphere, ck, hand, o);
+  ASSERT_EQ(known.hand_betas.size(), hand.num_betas());
+  EXPECT_LT((known.hand_betas - task.hand_betas).cwiseAbs().maxCoeff(), 1e-6f);
+
+  o.ignore_task_shape = true;
+  const Sequence unknown = synthesize(task, sphere, ck, hand, o);
+  EXPECT_GT((unknown.hand_betas - task.hand_betas).cwiseAbs().maxCoeff(), 0.1f);
+  // The initial joints are the mean-hand prediction moved onto the known hand.
+  const Points rest_known = rest_skeleton(hand, task.hand_betas);
+  const Points rest_mean = rest_skeleton(hand, Eigen::VectorXf::Zero(hand.num_betas()));
+  float moved = 0;
+  for (int t = 0; t < 10; ++t) {
+    const Points k = Eigen::Map<const Points>(known.joints_init.row(t).data(), 21, 3);
+    const Points u = Eigen::Map<const Points>(unknown.joints_init.row(t).data(), 21, 3);
+    // Back onto the mean hand to 0.1 mm (the predicted palm is not exactly rigid, so the
+    // Kabsch rotation moves a little with the shape).
+    EXPECT_LT((retarget_joints(k, rest_known, rest_mean) - u).cwiseAbs().maxCoeff(), 1e-4f) << t;
+    moved = std::max(moved, (k - u).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(moved, 2e-3f);
+
+  task.hand_betas = Eigen::VectorXf::Zero(3);
+  o.ignore_task_shape = false;
+  try {
+    synthesize(task, sphere, ck, hand, o);
+    ADD_FAILURE() << "a shape of the wrong size was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("hand_betas"), std::string::npos) << e.what();
+  }
 }

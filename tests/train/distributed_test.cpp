@@ -115,12 +115,17 @@ TEST(Distributed, TwoProcessesMatchOneWithTheCombinedBatch) {
   ASSERT_TRUE(WIFEXITED(status_b) && WEXITSTATUS(status_b) == 0) << "rank 1 failed";
 
   const torch::Tensor single = train_params(DistributedOptions{}, dir + "/single");
+  const auto lr = static_cast<float>(ddp_config().train.lr);
   for (int rank : {0, 1}) {
     torch::Tensor p;
     torch::load(p, dir + "/params" + std::to_string(rank) + ".pt");
     ASSERT_EQ(p.sizes(), single.sizes());
+    // Adam's step is about ±lr per parameter whatever the gradient's size, so the float
+    // summation order of the split batch (~1e-7 relative) shows up where a gradient nearly
+    // cancels: measured 3e-5 at most, in 63 of 81k parameters. A rank that trained on the
+    // wrong half, or gradients not averaged, differ by ~lr.
     const float diff = (p - single).abs().max().item<float>();
-    EXPECT_LT(diff, 1e-5f) << "rank " << rank << " differs from one process by " << diff << " at " << (p - single).abs().argmax().item<int64_t>() << " of " << p.numel() << ", " << ((p - single).abs() > 1e-5).sum().item<int64_t>() << " over 1e-5";
+    EXPECT_LT(diff, 0.02f * lr) << "rank " << rank << " differs from one process by " << diff;
   }
   // The steps moved the parameters: a run that did nothing would also agree.
   const torch::Tensor initial = [&] {
@@ -130,6 +135,6 @@ TEST(Distributed, TwoProcessesMatchOneWithTheCombinedBatch) {
     for (const auto& q : m->parameters()) flat.push_back(q.detach().reshape(-1).clone());
     return torch::cat(flat);
   }();
-  EXPECT_GT((single - initial).abs().max().item<float>(), 1e-4f);
+  EXPECT_GT((single - initial).abs().max().item<float>(), 0.5f * lr);
   fs::remove_all(dir);
 }

@@ -6,6 +6,8 @@
 
 #include <filesystem>
 
+#include <cmath>
+
 #include "train/train_test_util.hpp"
 
 using namespace gears;
@@ -56,4 +58,59 @@ TEST(Trainer, ResumeContinuesBitIdentically) {
   EXPECT_TRUE(torch::equal(a, b)) << "max difference " << (a - b).abs().max().item<float>();
   fs::remove_all(straight);
   fs::remove_all(split);
+}
+
+// Clips that give their hand's shape (hand_betas): the JointInitNet's target is the same pose
+// on the mean hand, and training runs on the shaped hands (IK on their own skeletons).
+TEST(TrainingSet, AKnownShapeGivesTheMeanHandTarget) {
+  const ModelConfig c = test::tiny_train_config();
+  const HandModel hand = HandModel::load(asset_path("hands/open_right.npz"));
+  const Points mean_rest = test::open_hand_rest();
+  HandPose pose;
+  pose.betas = Eigen::VectorXf::Zero(hand.num_betas());
+  pose.theta.row(0) << 0.3f, -0.2f, 0.1f;
+  for (int k = 1; k < 16; ++k) pose.theta.row(k) << 0.0f, 0.0f, 0.25f;  // flexed
+  HandPose shaped = pose;
+  shaped.betas = Eigen::VectorXf::Constant(hand.num_betas(), -0.8f);
+  shaped.betas[0] = 2.0f;  // a large hand
+  const Points mean_joints = pose_hand(hand, pose).joints;
+  const Points joints = pose_hand(hand, shaped).joints;
+
+  Sequence seq;
+  const int T = 12;
+  seq.fps = 30;
+  seq.obj_mesh = "sphere.obj";
+  seq.obj_transl = Points::Zero(T, 3);
+  seq.obj_orient = Points::Zero(T, 3);
+  seq.wrist_pos = joints.row(0).replicate(T, 1);
+  seq.wrist_orient = pose.theta.row(0).replicate(T, 1);
+  seq.joints = Eigen::Map<const Eigen::RowVectorXf>(joints.data(), 63).replicate(T, 1);
+  seq.hand_betas = shaped.betas;
+  TrainingSet set;
+  set.add(seq, "shaped", "sphere", icosphere(0.04f, 2), c, &hand);
+  const TrainingSequence& s = set.sequences.at(0);
+  ASSERT_EQ(s.rest.rows(), 21);
+  ASSERT_EQ(s.mean_hand_joints.rows(), T);
+  const Points target = Eigen::Map<const Points>(s.mean_hand_joints.row(T - 1).data(), 21, 3);
+  // The target is the mean hand's pose put on the clip's wrist.
+  for (int k = 1; k < 21; ++k) {
+    const Eigen::RowVector3f want = mean_joints.row(k) - mean_joints.row(0) + joints.row(0);
+    EXPECT_LT((target.row(k) - want).norm(), k >= 16 ? 2e-3f : 2e-4f) << "joint " << k;
+  }
+  EXPECT_GT((target - joints).rowwise().norm().maxCoeff(), 5e-3f);
+  // Without the hand the shape is unknown: the clip trains on its own joints.
+  TrainingSet plain;
+  plain.add(seq, "shaped", "sphere", icosphere(0.04f, 2), c);
+  EXPECT_EQ(plain.sequences.at(0).rest.rows(), 0);
+
+  // A short run on shaped clips goes through retargeting and the shaped IK.
+  TrainOptions o;
+  o.run_dir = test::temp_run("shaped");
+  o.epochs = 1;
+  o.threads = 1;
+  Trainer trainer(c, set, TrainingSet{}, test::to_tensor(mean_rest), o);
+  const std::vector<EpochRecord> log = trainer.run();
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_TRUE(std::isfinite(log.front().train_mpjpe));
+  fs::remove_all(o.run_dir);
 }
