@@ -161,11 +161,18 @@ EpochRecord Trainer::train_epoch(int epoch) {
     out.init = m_model->init_forward(batch.cube, batch.trajectory);
     const auto t_sense = Clock::now();
     // Mean-hand joints onto each clip's own hand, then IK and the joint-local sensor there.
-    const torch::Tensor on_hand = retarget_to_hands(out.init.detach(), batch.pointers(),
-                                                    m_rest_skeleton);
-    const LocalSensing sensing = sense_locally(on_hand, batch.pointers(), m_rest_skeleton, m_config);
+    const torch::Tensor on_hand =
+        retarget_to_hands(out.init.detach(), batch.pointers(), m_rest_skeleton);
+    torch::Tensor refine_input = on_hand;
+    if (m_config.train.init_noise > 0) {
+      torch::Tensor noise = torch::randn_like(on_hand) * m_config.train.init_noise;
+      noise.select(2, 0).zero_();  // the wrist is an input
+      refine_input = on_hand + noise;
+    }
+    const LocalSensing sensing =
+        sense_locally(refine_input, batch.pointers(), m_rest_skeleton, m_config);
     rec.local_sensing_seconds += seconds_since(t_sense);
-    out.refined = m_model->refine_forward(sensing, on_hand);
+    out.refined = m_model->refine_forward(sensing, refine_input);
     const GearsLoss loss = m_model->loss(out, batch.gt, batch.gt_mean_hand);
     m_optimizer->zero_grad();
     loss.total.backward();

@@ -52,6 +52,11 @@ struct TrainConfig {
   double weight_decay = 0.0;
   double init_weight = 0.5;  ///< loss = init_weight·L_init + disp_weight·L_disp (Eq. 2, 12)
   double disp_weight = 0.5;
+  /// σ (m) of Gaussian noise added to the JointInitNet's (detached) joints before IK, sensing
+  /// and the displacement net, in training only: the net then also learns to correct errors
+  /// larger than the JointInitNet makes on its own training data, as it does on unseen
+  /// objects. 0: the paper's training.
+  double init_noise = 0.0;
   std::uint64_t seed = 0;
 };
 
