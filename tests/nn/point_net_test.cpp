@@ -92,7 +92,7 @@ TEST(ObjectEncoder, FastPathEqualsReferenceAndShapes) {
   EXPECT_EQ(fast.sizes(), (std::vector<std::int64_t>{5, 20, 3}));
   {
     torch::NoGradGuard guard;
-    ref = test::ref_init(c, p, cube, traj).view({5, 21, 3}).narrow(1, 1, 20);
+    ref = test::ref_joint_init_net(c, p, cube, traj).view({5, 20, 3});
   }
   EXPECT_LT((fast - ref).abs().max().item<double>(), 1e-4);
   // The training path gives the same numbers in eval mode.

@@ -32,11 +32,27 @@ inline torch::Tensor point_mlp(torch::Tensor x, const Params& p, const std::stri
   return x;
 }
 
-/// cube [B,T,N,6], traj [B,T,F] → [B,T,21,3].
+/// The JointInitNet module alone: cube [B,T,N,6], traj [B,T,F] → [B,T,20,3], in the units
+/// it is given.
+inline torch::Tensor ref_joint_init_net(const ModelConfig& c, const Params& p,
+                                        const torch::Tensor& cube, const torch::Tensor& traj) {
+  const torch::Tensor h =
+      point_mlp(cube, p, "joint_init.encoder.mlp", c.joint_init.encoder_hidden.size());
+  const torch::Tensor feat = lin(std::get<0>(h.max(2)), p, "joint_init.encoder.out");
+  torch::Tensor x = torch::cat({feat, traj}, -1);
+  std::size_t idx = 0;
+  for (std::size_t i = 0; i < c.joint_init.head_hidden.size(); ++i, idx += 4)
+    x = torch::relu(ln(lin(x, p, "joint_init.head." + std::to_string(idx)), p,
+                       "joint_init.head." + std::to_string(idx + 1)));
+  x = lin(x, p, "joint_init.head." + std::to_string(idx));
+  return x.view({cube.size(0), cube.size(1), 20, 3});
+}
+
+/// GearsModel's first half: cube [B,T,N,6], traj [B,T,F] (metres) → [B,T,21,3] (metres).
 inline torch::Tensor ref_init(const ModelConfig& c, const Params& p, const torch::Tensor& cube,
                               const torch::Tensor& traj) {
   // Network units (GearsModelImpl::kHandScale): cube xyz over half the side, trajectory
-  // lengths (the first 6 of every 12 values) over the hand scale.
+  // lengths (the first 6 of every 12 values) over the hand scale, joints back to metres.
   const double hand = GearsModelImpl::kHandScale;
   const torch::Tensor xyz = cube.narrow(-1, 0, 3) * (2.0 / c.cube.side);
   const torch::Tensor cube_n = torch::cat({xyz, cube.narrow(-1, 3, 3)}, -1);
@@ -44,18 +60,8 @@ inline torch::Tensor ref_init(const ModelConfig& c, const Params& p, const torch
   const torch::Tensor ts = traj.reshape({traj.size(0), traj.size(1), F / 12, 12});
   const torch::Tensor traj_n =
       torch::cat({ts.narrow(-1, 0, 6) / hand, ts.narrow(-1, 6, 6)}, -1).reshape(traj.sizes());
-  const torch::Tensor h =
-      point_mlp(cube_n, p, "joint_init.encoder.mlp", c.joint_init.encoder_hidden.size());
-  const torch::Tensor feat = lin(std::get<0>(h.max(2)), p, "joint_init.encoder.out");
-  torch::Tensor x = torch::cat({feat, traj_n}, -1);
-  std::size_t idx = 0;
-  for (std::size_t i = 0; i < c.joint_init.head_hidden.size(); ++i, idx += 4)
-    x = torch::relu(ln(lin(x, p, "joint_init.head." + std::to_string(idx)), p,
-                       "joint_init.head." + std::to_string(idx + 1)));
-  x = hand * lin(x, p, "joint_init.head." + std::to_string(idx));
-  const auto B = cube.size(0), T = cube.size(1);
-  x = x.view({B, T, 20, 3});
-  return torch::cat({torch::zeros({B, T, 1, 3}), x}, 2);
+  const torch::Tensor x = hand * ref_joint_init_net(c, p, cube_n, traj_n);
+  return torch::cat({torch::zeros({cube.size(0), cube.size(1), 1, 3}), x}, 2);
 }
 
 /// points [B,T,J,K,7] → [B,T,J,out]; masked mean written as an explicit masked sum.
