@@ -55,10 +55,14 @@ TEST(Streaming, EqualsOfflineSynthesisFrameByFrame) {
   const TriangleMesh sphere = icosphere(0.04f, 3);
   SynthesisOptions o;
   o.fit = false;  // fitting runs per chunk when streaming: compare the network joints
+  Eigen::VectorXf shape = Eigen::VectorXf::Constant(hand.num_betas(), -0.7f);
   for (const char* side : {"right", "left"}) {
     for (int T : {7, 37, 64}) {  // shorter than a window, a tail window, several windows
       Sequence task = test::task(T);
       task.side = side;
+      // A known hand shape (options for streaming, the task's key offline) on the left.
+      o.hand_betas = std::string(side) == "left" ? shape : Eigen::VectorXf();
+      task.hand_betas = o.hand_betas;
       const Sequence offline = synthesize(task, sphere, ck, hand, o);
       const Sequence streamed = stream(task, sphere, ck, hand, o);
       ASSERT_EQ(streamed.joints.rows(), T) << side << " T=" << T;
