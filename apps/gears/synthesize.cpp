@@ -83,8 +83,9 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_option("--seed", a.seed, "Seed of the cube-sensor draws");
   cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
   cmd->add_flag("--verts", a.verts, "Also store the hand vertices (T,V,3)");
-  cmd->add_flag("--unknown-shape", a.unknown_shape,
-                "Ignore the task's hand_betas: predict the mean hand and fit the shape (paper §3.4)");
+  cmd->add_flag(
+      "--unknown-shape", a.unknown_shape,
+      "Ignore the task's hand_betas: predict the mean hand and fit the shape (paper §3.4)");
   cmd->callback([] { run(a); });
 }
 

@@ -134,7 +134,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--max-batches", a.max_batches, "Batches per epoch at most (smoke runs)");
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the config's)");
   cmd->add_option("--threads", a.threads, "Torch threads per process (default: cores / processes)");
-  cmd->add_option("--hand", a.hand, "Right-hand model file for the IK template and the clips' hand_betas (default: the dataset's hand, else the open hand)");
+  cmd->add_option("--hand", a.hand,
+                  "Right-hand model file for the IK template and the clips' hand_betas (default: "
+                  "the dataset's hand, else the open hand)");
   cmd->add_option("--nproc", a.nproc, "Processes on this machine (data parallel over 127.0.0.1)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--rank", a.dist.rank, "This process's rank (or RANK)");

@@ -175,8 +175,7 @@ std::string report_markdown(const EvalReport& report) {
     << (report.known_shape ? "known (each clip's hand_betas given to every method)"
                            : "unknown (every method predicts the mean hand; fitting finds the "
                              "shape)")
-    << ". Voxel pitch "
-    << fixed(report.options.voxel_pitch * 1e3, 1) << " mm, contact threshold "
+    << ". Voxel pitch " << fixed(report.options.voxel_pitch * 1e3, 1) << " mm, contact threshold "
     << fixed(report.options.contact_threshold * 1e3, 1) << " mm, mesh metrics (PD, IV, C-IoU, "
     << "contact ratio) on "
     << (report.options.frame_step == 1

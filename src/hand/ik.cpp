@@ -99,8 +99,8 @@ Points retarget_joints(const Points& joints, const Points& rest_from, const Poin
   // Parents come before children in the joint order (kJointParents[k] < k).
   for (int k = 1; k < kNumJoints; ++k) {
     const int p = kJointParents[k];
-    const Vec3 change = (rest_to.row(k) - rest_to.row(p) - rest_from.row(k) + rest_from.row(p))
-                            .transpose();
+    const Vec3 change =
+        (rest_to.row(k) - rest_to.row(p) - rest_from.row(k) + rest_from.row(p)).transpose();
     out.row(k) = out.row(p) + joints.row(k) - joints.row(p) +
                  (ik.frames[p].topLeftCorner<3, 3>() * change).transpose();
   }

@@ -6,9 +6,9 @@
 #include <chrono>
 #include <cmath>
 
+#include "gears/core/error.hpp"
 #include "gears/data/mirror.hpp"
 #include "gears/data/sequence_synthesis.hpp"
-#include "gears/core/error.hpp"
 #include "gears/hand/pose_hand.hpp"
 
 namespace gears::synth_detail {

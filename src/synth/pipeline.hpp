@@ -35,13 +35,13 @@ struct Scene {
 Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
                  const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas = {});
 
-
 /// A wrist or object trajectory given in the task's frame, in the scene's (right-handed) frame.
 Trajectory scene_trajectory(const Scene& scene, const Points& transl, const Points& orient,
                             double fps);
 
 /// World joints (#W by 63 each) of the windows starting at `starts`, W frames long: the
-/// JointInitNet joints (on the scene's hand when its shape is known) and the refined ones. Frames past the trajectories' end repeat the last.
+/// JointInitNet joints (on the scene's hand when its shape is known) and the refined ones. Frames
+/// past the trajectories' end repeat the last.
 struct WindowJoints {
   std::vector<MatrixXfR> init, refined;
 };

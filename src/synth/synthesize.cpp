@@ -100,8 +100,8 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   const ModelConfig& config = ckpt.model->config();
   const Eigen::VectorXf& betas =
       options.hand_betas.size() || options.ignore_task_shape ? options.hand_betas : task.hand_betas;
-  const synth_detail::Scene scene = synth_detail::make_scene(mesh_in, hand_in, task.side == "left",
-                                                             config, options.seed, betas);
+  const synth_detail::Scene scene =
+      synth_detail::make_scene(mesh_in, hand_in, task.side == "left", config, options.seed, betas);
   const Trajectory wrist =
       synth_detail::scene_trajectory(scene, task.wrist_pos, task.wrist_orient, task.fps);
   const Trajectory object =

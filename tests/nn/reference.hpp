@@ -134,13 +134,13 @@ inline torch::Tensor ref_refine(const ModelConfig& c, const Params& p, const Loc
   const torch::Tensor local_joint =
       torch::matmul(R.transpose(-1, -2), (joints - s.origins).unsqueeze(-1)).squeeze(-1);
   // Network units: joints over the hand scale, local xyz over the radius, displacements back.
-  torch::Tensor e = lin(torch::relu(lin(local_joint / GearsModelImpl::kHandScale, p,
-                                        "embed.mlp.0")),
-                        p, "embed.mlp.2");
+  torch::Tensor e =
+      lin(torch::relu(lin(local_joint / GearsModelImpl::kHandScale, p, "embed.mlp.0")), p,
+          "embed.mlp.2");
   torch::Tensor f = torch::zeros({joints.size(0), joints.size(1), 21, c.local_net.out});
   if (c.use_local_features()) {
-    const torch::Tensor pts = torch::cat(
-        {s.points.narrow(-1, 0, 3) / c.local.radius, s.points.narrow(-1, 3, 4)}, -1);
+    const torch::Tensor pts =
+        torch::cat({s.points.narrow(-1, 0, 3) / c.local.radius, s.points.narrow(-1, 3, 4)}, -1);
     f = ref_local(c, p, pts);
   }
   const torch::Tensor dbar = GearsModelImpl::kDisplacementScale *

@@ -129,7 +129,7 @@ struct DatasetEvalOptions {
   /// "the target MANO hand"), its shape given to every method. False: the shape is unknown,
   /// every method predicts the mean hand and fits the shape.
   bool known_shape = true;
-  bool progress = true;       ///< progress bar on stderr
+  bool progress = true;  ///< progress bar on stderr
 };
 
 /// The result of a dataset evaluation: every (method, sequence) row and the summaries.
@@ -137,7 +137,7 @@ struct EvalReport {
   std::string dataset;  ///< folder
   std::string split;
   EvalOptions options;
-  bool known_shape = true;  ///< DatasetEvalOptions::known_shape of the run
+  bool known_shape = true;                ///< DatasetEvalOptions::known_shape of the run
   std::vector<MethodInfo> methods;        ///< in row order
   std::vector<SequenceMetrics> rows;      ///< per method and sequence
   std::vector<MetricSummary> overall;     ///< one per method, methods' order
