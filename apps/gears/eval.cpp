@@ -76,7 +76,6 @@ void run(const EvalArgs& a) {
   };
   ModelMethodOptions mo;
   mo.fitting = so.fitting;
-  mo.reach = so.reach;
   mo.joint_init = a.baselines;
 
   const std::string model_file = checkpoint_path(a.model.empty() ? default_model() : a.model);

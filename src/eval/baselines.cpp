@@ -78,20 +78,6 @@ HandMotion fit_motion(const HandModel& hand, const MatrixXfR& joints, const Poin
   return pose_motion(hand, fit.betas, fit.orient, fit.pose, transl);
 }
 
-std::vector<bool> out_of_reach_frames(const Sequence& task, const EvalObject& object,
-                                      double reach) {
-  const Trajectory obj = task.object_trajectory();
-  std::vector<bool> out(task.num_frames());
-  for (int t = 0; t < task.num_frames(); ++t) {
-    const Vec3 w = obj.poses[t]
-                       .inverse()
-                       .apply(Vec3d(task.wrist_pos.row(t).transpose().cast<double>()))
-                       .cast<float>();
-    out[t] = object.query().unsigned_distance(w) > reach;
-  }
-  return out;
-}
-
 MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::string& name,
                           const std::string& description, const ModelMethodOptions& options) {
   MethodGroup g;
@@ -105,15 +91,9 @@ MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::
                 "eval: synthesis returned no fitted hand or no initial joints");
     std::vector<HandMotion> motions{clip_motion(out, hand)};
     if (options.joint_init) {
-      // Same out-of-reach rule as synthesis, so both rows differ only in the displacement.
-      MatrixXfR init = out.joints_init;
-      const std::vector<bool> far = out_of_reach_frames(task, object, options.reach);
-      if (std::find(far.begin(), far.end(), true) != far.end()) {
-        const HandMotion relaxed = relaxed_hand_motion(hand, task);
-        for (int t = 0; t < task.num_frames(); ++t)
-          if (far[t]) init.row(t) = relaxed.joints.row(t);
-      }
-      motions.push_back(fit_motion(hand, init, task.wrist_pos,
+      // joints_init already has synthesis's out-of-reach frames relaxed, so both rows differ
+      // only in the displacement.
+      motions.push_back(fit_motion(hand, out.joints_init, task.wrist_pos,
                                    with_known_shape(options.fitting, known_shape(hand, task))));
     }
     return motions;

@@ -77,7 +77,8 @@ struct StreamingSynthesizer::Impl {
       out.joints_init.row(r) = initial.row(emitted + r) / weight[emitted + r];
     }
     if (n == 0) return out;
-    synth_detail::relax_out_of_reach(scene, wrist, object, emitted, options.reach, out.joints);
+    for (MatrixXfR* joints : {&out.joints, &out.joints_init})
+      synth_detail::relax_out_of_reach(scene, wrist, object, emitted, options.reach, *joints);
     // A known shape is held; else the first chunk's fitted shape is kept for the rest.
     FitOptions fitting = with_known_shape(options.fitting, scene.betas);
     if (betas.size() > 0) {

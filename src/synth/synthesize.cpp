@@ -121,6 +121,7 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   // Out of reach: the relaxed hand rather than a guess from an empty sensor.
   const int out_of_reach =
       synth_detail::relax_out_of_reach(scene, wrist, object, 0, options.reach, refined);
+  synth_detail::relax_out_of_reach(scene, wrist, object, 0, options.reach, initial);
   if (out_of_reach == T) {
     log_warn("synthesize: the wrist is never within " + std::to_string(options.reach) +
              " m of the object; the hand stays relaxed");

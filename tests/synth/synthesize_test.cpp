@@ -82,6 +82,8 @@ TEST(Synthesize, OutOfReachKeepsTheRelaxedHand) {
       EXPECT_LT((a - b).norm(), 1e-5);
     }
   }
+  // The initial joints hold the same relaxed hand (eval's JointInitNet row fits them).
+  EXPECT_LT((out.joints_init - out.joints).cwiseAbs().maxCoeff(), 1e-6f);
 }
 
 TEST(Synthesize, BadInputIsAClearError) {

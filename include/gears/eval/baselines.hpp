@@ -34,10 +34,6 @@ HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task);
 HandMotion fit_motion(const HandModel& hand, const MatrixXfR& joints, const Points& wrist_pos,
                       const FitOptions& fitting = {});
 
-/// Frames in which the wrist is farther than `reach` (m) from the object's surface (the rule by
-/// which synthesize keeps the relaxed hand).
-std::vector<bool> out_of_reach_frames(const Sequence& task, const EvalObject& object, double reach);
-
 /// Runs synthesis of a task with one checkpoint (bound by the caller, who owns the model):
 /// returns the synthesised clip with joints, joints_init and the fitted hand.
 using SynthesizeFn = std::function<Sequence(const Sequence& task, const TriangleMesh& mesh)>;
@@ -45,13 +41,12 @@ using SynthesizeFn = std::function<Sequence(const Sequence& task, const Triangle
 /// Settings of the model methods.
 struct ModelMethodOptions {
   FitOptions fitting;      ///< for JointInitNet alone (synthesize fits the full model itself)
-  double reach = 0.25;     ///< m, SynthesisOptions::reach of the synthesis
   bool joint_init = true;  ///< also the "JointInitNet alone" row
 };
 
 /// The full model ("name") and, with options.joint_init, "JointInitNet alone" (paper Table 3,
 /// "w/o displacement"): the same checkpoint's initial joints with the displacement stage
-/// skipped, out-of-reach frames replaced by the relaxed hand as in synthesis, fitted with
+/// skipped (synthesis's joints_init, out-of-reach frames relaxed as its joints), fitted with
 /// fit_motion. `synth` must fit the hand (its joints and parameters are the full model's row).
 MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::string& name,
                           const std::string& description, const ModelMethodOptions& options = {});

@@ -40,8 +40,9 @@ struct SynthesisTimings {
 /// Synthesises the hand of `task` (its inputs: wrist and object trajectories, and hand_betas
 /// when the hand's shape is known; other hand keys are ignored) with the object mesh `mesh`
 /// (template frame). Left hands are mirrored to the right for the network and back. Returns the
-/// task with joints, joints_init and, when fitting, hand_betas/hand_orient/hand_pose/hand_transl
-/// (and verts) filled.
+/// task with joints, joints_init (the JointInitNet's joints, blended like joints; frames out of
+/// reach hold the relaxed hand in both) and, when fitting, hand_betas/hand_orient/hand_pose/
+/// hand_transl (and verts) filled.
 Sequence synthesize(const Sequence& task, const TriangleMesh& mesh, Checkpoint& model,
                     const HandModel& hand, const SynthesisOptions& options = {},
                     SynthesisTimings* timings = nullptr);
