@@ -80,11 +80,8 @@ struct StreamingSynthesizer::Impl {
     for (MatrixXfR* joints : {&out.joints, &out.joints_init})
       synth_detail::relax_out_of_reach(scene, wrist, object, emitted, options.reach, *joints);
     // A known shape is held; else the first chunk's fitted shape is kept for the rest.
-    FitOptions fitting = with_known_shape(options.fitting, scene.betas);
-    if (betas.size() > 0) {
-      fitting.fit_betas = false;
-      fitting.init_betas = betas;
-    }
+    const FitOptions fitting =
+        with_known_shape(options.fitting, scene.betas.size() ? scene.betas : betas);
     const Eigen::VectorXf b =
         synth_detail::fit_and_finish(scene, wrist, emitted, options, fitting, out, times);
     if (betas.size() == 0) betas = b;

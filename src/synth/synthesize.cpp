@@ -72,15 +72,10 @@ Sequence read_task(const std::string& path) {
   s.wrist_orient = rows("wrist_orient");
   s.obj_transl = rows("obj_transl");
   s.obj_orient = rows("obj_orient");
-  if (j.contains("hand_betas")) {  // optional: the hand's known shape
-    GEARS_CHECK(j["hand_betas"].is_array(), path, ": key 'hand_betas' must be an array of numbers");
-    s.hand_betas.resize(static_cast<Eigen::Index>(j["hand_betas"].size()));
-    for (size_t i = 0; i < j["hand_betas"].size(); ++i) {
-      GEARS_CHECK(j["hand_betas"][i].is_number(), path, ": key 'hand_betas' entry ", i,
-                  " is not a number");
-      s.hand_betas[static_cast<Eigen::Index>(i)] = j["hand_betas"][i].get<float>();
-    }
-  }
+  // Optional: the hand's known shape.
+  const std::vector<float> betas = get_or<std::vector<float>>(j, "hand_betas", {}, path);
+  s.hand_betas =
+      Eigen::Map<const Eigen::VectorXf>(betas.data(), static_cast<Eigen::Index>(betas.size()));
   s.validate(path);
   return s;
 }

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "gears/core/error.hpp"
 #include "gears/core/paths.hpp"
 #include "gears/core/rotation.hpp"
@@ -141,4 +144,29 @@ TEST(Synthesize, AKnownHandShapeIsUsedAndHeld) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("hand_betas"), std::string::npos) << e.what();
   }
+}
+
+TEST(ReadTask, JsonTaskMayGiveTheHandShape) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "gears_read_task";
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& betas) {
+    const std::string path = (dir / name).string();
+    std::ofstream(path) << R"({"fps": 30, "obj_mesh": "m.obj", "wrist_pos": [[0, 0, 0]],)"
+                        << R"( "wrist_orient": [[0, 0, 0]], "obj_transl": [[0.1, 0, 0]],)"
+                        << R"( "obj_orient": [[0, 0, 0]])" << betas << "}";
+    return path;
+  };
+  EXPECT_EQ(read_task(write("none.json", "")).hand_betas.size(), 0);
+  const Sequence s = read_task(write("shape.json", R"(, "hand_betas": [0.5, -1, 2])"));
+  ASSERT_EQ(s.hand_betas.size(), 3);
+  EXPECT_FLOAT_EQ(s.hand_betas[0], 0.5f);
+  EXPECT_FLOAT_EQ(s.hand_betas[1], -1.0f);
+  EXPECT_FLOAT_EQ(s.hand_betas[2], 2.0f);
+  try {
+    read_task(write("bad.json", R"(, "hand_betas": [0.5, "big"])"));
+    ADD_FAILURE() << "a non-number shape value was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("hand_betas"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
