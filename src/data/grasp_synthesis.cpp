@@ -145,15 +145,15 @@ Mat3 approach_rotation(const Vec3& n, float roll) {
 /// One start drawn at random; `lowest` is the z of its lowest vertex (object frame).
 GraspInit sample_init(const HandModel& hand, const detail::GraspHandInfo& info,
                       const SurfaceSamples& surface, const std::vector<int>& usable,
-                      const GraspSynthesisOptions& o, std::mt19937_64& rng, bool& precision,
-                      float& lowest) {
+                      const GraspSynthesisOptions& o, float object_extent,
+                      std::mt19937_64& rng, bool& precision, float& lowest) {
   GraspInit in;
   precision = uniform(rng) < o.precision_fraction;
   in.power = !precision;
   in.targets.fill(0.0f);
   in.targets[0] = in.targets[1] = in.targets[2] = 1.0f;  // thumb, index, middle
   if (precision) {
-    if (uniform(rng) < 0.4) in.targets[3] = 1.0f;  // ring
+    if (object_extent >= o.four_finger_extent) in.targets[3] = 1.0f;  // ring
   } else {
     in.targets[3] = in.targets[4] = in.targets[kPalmPart] = 1.0f;
   }
@@ -161,17 +161,21 @@ GraspInit sample_init(const HandModel& hand, const detail::GraspHandInfo& info,
   in.pose = Eigen::VectorXf::Zero(45);
   // Fingers (FingerBit 1–4 ↔ MANO knuckles 1, 4, 10, 7): flexion about z, a little spread.
   constexpr std::array<int, 5> kKnuckle = {13, 1, 4, 10, 7};
+  // A value of the range [a, b]: its middle, give or take preshape_jitter of its width.
+  const auto preshape = [&](float a, float b) {
+    return 0.5f * (a + b) + o.preshape_jitter * uniform(rng, -0.5f, 0.5f) * (b - a);
+  };
   for (int f = 1; f < kNumFingers; ++f) {
     const int mcp = kKnuckle[f];
     float a, b, c;
     if (!precision) {
-      a = uniform(rng, 0.15f, 0.45f), b = uniform(rng, 0.2f, 0.5f), c = uniform(rng, 0.1f, 0.3f);
+      a = preshape(0.15f, 0.45f), b = preshape(0.2f, 0.5f), c = preshape(0.1f, 0.3f);
     } else if (in.targets[f] > 0) {
-      a = uniform(rng, 0.2f, 0.5f), b = uniform(rng, 0.1f, 0.4f), c = uniform(rng, 0.05f, 0.2f);
+      a = preshape(0.2f, 0.5f), b = preshape(0.1f, 0.4f), c = preshape(0.05f, 0.2f);
     } else {  // curled out of the way
-      a = uniform(rng, 0.9f, 1.2f), b = uniform(rng, 1.1f, 1.4f), c = uniform(rng, 0.7f, 0.9f);
+      a = preshape(0.9f, 1.2f), b = preshape(1.1f, 1.4f), c = preshape(0.7f, 0.9f);
     }
-    in.pose[3 * (mcp - 1) + 1] = uniform(rng, -0.1f, 0.1f);
+    in.pose[3 * (mcp - 1) + 1] = preshape(-0.1f, 0.1f);
     in.pose[3 * (mcp - 1) + 2] = a;
     in.pose[3 * mcp + 2] = b;
     in.pose[3 * (mcp + 1) + 2] = c;
@@ -181,9 +185,9 @@ GraspInit sample_init(const HandModel& hand, const detail::GraspHandInfo& info,
     // mid-range, which puts the open hand's thumb tip 5–8 cm in front of the palm.
     for (int r = 36; r < 45; ++r) {
       const float lo = hand.joint_limits(r, 0), hi = hand.joint_limits(r, 1);
-      const float f = r == 36  ? uniform(rng, 0.6f, 0.8f)
-                      : r < 39 ? uniform(rng, 0.4f, 0.6f)
-                               : uniform(rng, 0.2f, 0.5f);
+      const float f = r == 36  ? preshape(0.6f, 0.8f)
+                      : r < 39 ? preshape(0.4f, 0.6f)
+                               : preshape(0.2f, 0.5f);
       in.pose[r] = lo + f * (hi - lo);
     }
   }
@@ -230,15 +234,15 @@ GraspInit sample_init(const HandModel& hand, const detail::GraspHandInfo& info,
 /// lifts it).
 GraspInit sample_supported_init(const HandModel& hand, const detail::GraspHandInfo& info,
                                 const SurfaceSamples& surface, const std::vector<int>& usable,
-                                const GraspSynthesisOptions& o, float support_z,
-                                std::mt19937_64& rng, bool& precision) {
+                                const GraspSynthesisOptions& o, float object_extent,
+                                float support_z, std::mt19937_64& rng, bool& precision) {
   GraspInit best;
   float best_low = -std::numeric_limits<float>::infinity();
   const int tries = std::isfinite(support_z) ? std::max(1, o.support_tries) : 1;
   for (int k = 0; k < tries; ++k) {
     bool p = false;
     float low = 0;
-    GraspInit in = sample_init(hand, info, surface, usable, o, rng, p, low);
+    GraspInit in = sample_init(hand, info, surface, usable, o, object_extent, rng, p, low);
     if (k == 0 || low > best_low) best = std::move(in), best_low = low, precision = p;
     if (best_low >= support_z + o.support_margin) break;
   }
@@ -290,6 +294,8 @@ std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const Triangle
   GEARS_CHECK(!object.empty(), "grasp synthesis: object '", name, "' has no faces");
   GEARS_CHECK(options.batch_size > 0 && options.count >= 0, "grasp synthesis: batch size ",
               options.batch_size, " and count ", options.count, " must be positive");
+  GEARS_CHECK(options.preshape_jitter >= 0 && options.preshape_jitter <= 1,
+              "grasp synthesis: preshape_jitter must be in [0, 1], got ", options.preshape_jitter);
   using Clock = std::chrono::steady_clock;
   GraspSynthesisStats st;
   std::vector<StaticGrasp> kept;
@@ -326,7 +332,8 @@ std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const Triangle
     std::vector<char> precision(inits.size());
     for (size_t i = 0; i < inits.size(); ++i) {
       bool p = false;
-      inits[i] = sample_supported_init(hand, info, surface, usable, options, support_z, rng, p);
+      inits[i] =
+          sample_supported_init(hand, info, surface, usable, options, extent, support_z, rng, p);
       precision[i] = p;
     }
     const auto t0 = Clock::now();

@@ -216,6 +216,8 @@ json grasp_options_json(const GraspSynthesisOptions& g) {
           {"stage1_steps", g.stage1_steps},
           {"stage2_steps", g.stage2_steps},
           {"precision_fraction", g.precision_fraction},
+          {"preshape_jitter", g.preshape_jitter},
+          {"four_finger_extent", g.four_finger_extent},
           {"betas_std", g.betas_std},
           {"sdf_pitch", g.sdf_pitch},
           {"sample_vertices", g.sample_vertices},

@@ -35,6 +35,15 @@ struct GraspSynthesisOptions {
   int stage1_steps = 40;            ///< Adam steps on global orientation and translation only
   int stage2_steps = 110;           ///< Adam steps on everything
   float precision_fraction = 0.5f;  ///< share of precision (thumb + 2–3 fingertips) candidates
+  /// Share of each finger pre-shape range drawn at random around its middle. 0: every
+  /// candidate of a type starts its fingers from the same pre-shape, so where they close onto
+  /// the object follows from the wrist and the geometry alone, as a real hand closes until
+  /// contact (a learner can read that from the inputs); 1: uniform over the whole range,
+  /// which makes the finger placement partly random for the same wrist and object.
+  float preshape_jitter = 0.0f;
+  /// m: precision grasps of objects whose longest side is at least this also bring the ring
+  /// finger to the surface (a four-finger pinch); smaller ones are pinched with three.
+  float four_finger_extent = 0.1f;
   float betas_std = 0.0f;           ///< hand shape drawn from N(0, std²) per candidate (0: mean)
   float sdf_pitch = 0.0f;           ///< SDF grid spacing (m); 0 picks extent / 48 in [1.5, 4] mm
   int sample_vertices = 700;        ///< hand vertices in the penetration term (exact check later)
