@@ -145,8 +145,8 @@ Mat3 approach_rotation(const Vec3& n, float roll) {
 /// One start drawn at random; `lowest` is the z of its lowest vertex (object frame).
 GraspInit sample_init(const HandModel& hand, const detail::GraspHandInfo& info,
                       const SurfaceSamples& surface, const std::vector<int>& usable,
-                      const GraspSynthesisOptions& o, float object_extent,
-                      std::mt19937_64& rng, bool& precision, float& lowest) {
+                      const GraspSynthesisOptions& o, float object_extent, std::mt19937_64& rng,
+                      bool& precision, float& lowest) {
   GraspInit in;
   precision = uniform(rng) < o.precision_fraction;
   in.power = !precision;

@@ -101,6 +101,14 @@ Eigen::VectorXf mean_hand_pose(const HandModel& model) {
   return p;
 }
 
+HandPose relaxed_hand_pose(const HandModel& model, const Eigen::VectorXf& betas) {
+  HandPose p;
+  p.betas = betas;
+  const Eigen::VectorXf mean = mean_hand_pose(model);
+  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = mean.segment<3>(3 * k).transpose();
+  return p;
+}
+
 struct SequenceSynthesizer::Impl {
   HandModel model;
   SequenceSynthesisOptions options;

@@ -55,16 +55,14 @@ Eigen::VectorXf known_shape(const HandModel& hand, const Sequence& task) {
 
 HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task) {
   const int T = task.num_frames();
-  const Eigen::VectorXf shape = known_shape(hand, task);
-  const Eigen::VectorXf betas = shape.size() ? shape : Eigen::VectorXf::Zero(hand.num_betas());
-  const Eigen::RowVector3f j0 = rest_skeleton(hand, betas).row(0);
-  const Eigen::VectorXf mean = mean_hand_pose(hand);
+  const HandPose relaxed = relaxed_hand_pose(hand, known_shape(hand, task));
   MatrixXfR pose(T, 45);
-  for (int t = 0; t < T; ++t) pose.row(t) = mean.transpose();
+  for (int t = 0; t < T; ++t)
+    for (int k = 0; k < 15; ++k) pose.block<1, 3>(t, 3 * k) = relaxed.theta.row(k + 1);
   // The orientation turns about the rest wrist joint, so this puts the wrist on wrist_pos.
   Points transl = task.wrist_pos;
-  transl.rowwise() -= j0;
-  return pose_motion(hand, betas, task.wrist_orient, pose, transl);
+  transl.rowwise() -= rest_skeleton(hand, relaxed.betas).row(0);
+  return pose_motion(hand, relaxed.betas, task.wrist_orient, pose, transl);
 }
 
 HandMotion fit_motion(const HandModel& hand, const MatrixXfR& joints, const Points& wrist_pos,

@@ -23,14 +23,11 @@ double since(Clock::time_point t0) {
 /// The relaxed hand's joints in its wrist frame (no object within reach); `betas` empty: the
 /// mean shape.
 Points relaxed_wrist_joints(const HandModel& hand, const Eigen::VectorXf& betas) {
-  HandPose pose;
-  pose.betas = betas.size() ? betas : Eigen::VectorXf::Zero(hand.num_betas());
-  const Eigen::VectorXf mean = mean_hand_pose(hand);
-  for (int k = 0; k < 15; ++k) pose.theta.row(k + 1) = mean.segment<3>(3 * k).transpose();
-  const Points rest = pose_hand(hand, pose).joints;  // zero global pose: wrist frame = rest frame
-  Points out = rest;
-  for (int k = 0; k < 21; ++k) out.row(k) = rest.row(k) - rest.row(0);
-  return out;
+  // Zero global pose: the wrist frame is the rest frame, shifted to the wrist joint.
+  Points joints = pose_hand(hand, relaxed_hand_pose(hand, betas)).joints;
+  const Eigen::RowVector3f wrist = joints.row(0);
+  joints.rowwise() -= wrist;
+  return joints;
 }
 
 /// Blending weight of frame i in a window of n frames: a triangle, so overlapping windows

@@ -88,6 +88,11 @@ Vec3 palm_normal(const Vec3& orient);
 /// pose (the four fingers flexed 0.15 rad at each joint about z, the thumb straight).
 Eigen::VectorXf mean_hand_pose(const HandModel& model);
 
+/// The relaxed hand at the origin, the pose of a hand with no object within reach:
+/// mean_hand_pose, zero global orientation and translation, shape `betas` (empty: the mean
+/// shape).
+HandPose relaxed_hand_pose(const HandModel& model, const Eigen::VectorXf& betas);
+
 /// Synthesises sequences of one object from its grasps. Holds the object's inside/distance
 /// query, so construct one per object and call synthesize() per grasp. The model and mesh are
 /// copied.
