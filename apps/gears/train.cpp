@@ -28,8 +28,9 @@ namespace {
 
 struct TrainArgs {
   std::string config = "cpu-small";
-  std::string data, run_dir, hand, device;
-  bool resume = false;
+  std::string data, run_dir, hand, device, hold_out_fold;
+  std::vector<std::string> heldout_init;
+  bool resume = false, init_only = false;
   int epochs = -1, max_batches = -1, threads = 0, nproc = 1;
   DistributedOptions dist = DistributedOptions::from_env();
 };
@@ -95,7 +96,9 @@ void run(const TrainArgs& a) {
   }
   ModelConfig config = load_model_config(resolve_config(a.config));
   if (!a.device.empty()) config.device = a.device;
+  if (a.init_only) config.displacement.enabled = false;
   TrainOptions o;
+  o.heldout_init = a.heldout_init;
   o.run_dir = a.run_dir;
   o.resume = a.resume;
   o.epochs = a.epochs;
@@ -113,6 +116,15 @@ void run(const TrainArgs& a) {
   // The hand the data was made with gives every clip with hand_betas its known shape.
   TrainingSet train = load_training_set(a.data, "train", config, &hand);
   TrainingSet val = load_training_set(a.data, "val", config, &hand);
+  if (!a.hold_out_fold.empty()) {
+    int fold = -1, folds = 0;
+    char trailing = 0;
+    GEARS_CHECK(std::sscanf(a.hold_out_fold.c_str(), "%d/%d%c", &fold, &folds, &trailing) == 2,
+                "train --hold-out-fold: expected K/N (e.g. 0/2), got '", a.hold_out_fold, "'");
+    train.hold_out_fold(fold, folds);
+    GEARS_CHECK(!train.sequences.empty(), "train --hold-out-fold ", a.hold_out_fold,
+                ": no training sequence is left");
+  }
   log_info("training on " + std::to_string(train.sequences.size()) + " sequences, validating on " +
            std::to_string(val.sequences.size()));
   Trainer trainer(config, std::move(train), std::move(val), rest_t, o);
@@ -133,6 +145,16 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--epochs", a.epochs, "Number of epochs (default: the config's train.epochs)");
   cmd->add_option("--max-batches", a.max_batches, "Batches per epoch at most (smoke runs)");
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the config's)");
+  cmd->add_flag("--init-only", a.init_only,
+                "Train the JointInitNet alone (displacement stage off), e.g. a fold model");
+  cmd->add_option("--hold-out-fold", a.hold_out_fold,
+                  "K/N: leave out the training objects of cross-fitting fold K of N (a fold "
+                  "model for --heldout-init)");
+  cmd->add_option("--heldout-init", a.heldout_init,
+                  "N fold checkpoints (trained with --hold-out-fold K/N, K = 0 … N-1, same "
+                  "config): the displacement stage learns from the joints of the model that "
+                  "never saw each window's object")
+      ->expected(2, 64);
   cmd->add_option("--threads", a.threads, "Torch threads per process (default: cores / processes)");
   cmd->add_option("--hand", a.hand,
                   "Right-hand model file for the IK template and the clips' hand_betas (default: "

@@ -26,6 +26,7 @@ struct Trainer::Batch {
   std::vector<WindowInputs> inputs;
   torch::Tensor cube, trajectory, gt;  // [B,T,N,6], [B,T,F], [B,T,21,3]
   torch::Tensor gt_mean_hand;          // [B,T,21,3]: gt on the mean hand, JointInitNet's target
+  std::vector<int> folds;              // with held-out inits: each window's object_fold
   std::vector<const WindowInputs*> pointers() const {
     std::vector<const WindowInputs*> p;
     for (const WindowInputs& w : inputs) p.push_back(&w);
@@ -74,7 +75,44 @@ Trainer::Trainer(const ModelConfig& config, TrainingSet train, TrainingSet val,
       m_model->parameters(),
       torch::optim::AdamOptions(m_config.train.lr).weight_decay(m_config.train.weight_decay));
   m_dist->broadcast_parameters(m_model->parameters());
+  load_heldout_models();
   if (m_options.resume) load_state();
+}
+
+void Trainer::load_heldout_models() {
+  const std::vector<std::string>& paths = m_options.heldout_init;
+  GEARS_CHECK(paths.size() != 1,
+              "held-out initial joints need one checkpoint per fold, at least 2; got 1 (",
+              paths[0], ")");
+  const nlohmann::json sensors = model_config_to_json(m_config)["sensors"];
+  for (size_t k = 0; k < paths.size(); ++k) {
+    Checkpoint c = load_checkpoint(paths[k], m_config.device);
+    const nlohmann::json theirs = model_config_to_json(c.config)["sensors"];
+    GEARS_CHECK(theirs["cube"] == sensors["cube"] && theirs["trajectory"] == sensors["trajectory"],
+                "held-out initial joints: ", paths[k],
+                " has other cube or trajectory sensor settings than the model being trained; "
+                "train the fold models with the same config");
+    c.model->eval();
+    m_heldout.push_back(c.model);
+  }
+}
+
+torch::Tensor Trainer::heldout_init(const Batch& batch) const {
+  torch::NoGradGuard no_grad;
+  const int64_t B = batch.cube.size(0), T = batch.cube.size(1);
+  torch::Tensor joints = torch::empty({B, T, 21, 3}, batch.cube.options());
+  for (size_t k = 0; k < m_heldout.size(); ++k) {
+    std::vector<int64_t> rows;
+    for (size_t i = 0; i < batch.folds.size(); ++i)
+      if (batch.folds[i] == static_cast<int>(k)) rows.push_back(static_cast<int64_t>(i));
+    if (rows.empty()) continue;
+    const torch::Tensor idx = torch::tensor(rows, torch::kLong).to(batch.cube.device());
+    GearsModel model = m_heldout[k];  // a shared handle: forward is not const
+    joints.index_copy_(0, idx,
+                       model->init_forward(batch.cube.index_select(0, idx),
+                                                  batch.trajectory.index_select(0, idx)));
+  }
+  return joints;
 }
 
 Trainer::~Trainer() = default;
@@ -91,6 +129,8 @@ Trainer::Batch Trainer::make_batch(const TrainingSet& set, const std::vector<Win
     batch.inputs.push_back(prepare_window(s.wrist, s.object_trajectory, set.surfaces.at(s.object),
                                           start, T, m_config, seed + i));
     batch.inputs.back().rest = s.rest;
+    if (!m_heldout.empty())
+      batch.folds.push_back(object_fold(s.object, static_cast<int>(m_heldout.size())));
     auto window_of = [&](const MatrixXfR& joints) {
       MatrixXfR rows(T, joints.cols());
       for (int t = 0; t < T; ++t) rows.row(t) = joints.row(std::min(start + t, s.num_frames() - 1));
@@ -163,11 +203,14 @@ EpochRecord Trainer::train_epoch(int epoch) {
     // Mean-hand joints onto each clip's own hand, then IK and the joint-local sensor there.
     const torch::Tensor on_hand =
         retarget_to_hands(out.init.detach(), batch.pointers(), m_rest_skeleton);
-    torch::Tensor refine_input = on_hand;
+    torch::Tensor refine_input =
+        m_heldout.empty()
+            ? on_hand
+            : retarget_to_hands(heldout_init(batch), batch.pointers(), m_rest_skeleton);
     if (m_config.train.init_noise > 0) {
       torch::Tensor noise = torch::randn_like(on_hand) * m_config.train.init_noise;
       noise.select(2, 0).zero_();  // the wrist is an input
-      refine_input = on_hand + noise;
+      refine_input = refine_input + noise;
     }
     const LocalSensing sensing =
         sense_locally(refine_input, batch.pointers(), m_rest_skeleton, m_config);
@@ -258,7 +301,8 @@ std::vector<EpochRecord> Trainer::run() {
                              {"step", m_step},
                              {"val_mpjpe_mm", 1e3 * rec.val_mpjpe},
                              {"val_init_mpjpe_mm", 1e3 * rec.val_init_mpjpe},
-                             {"dataset", m_options.dataset_summary}};
+                             {"dataset", m_options.dataset_summary},
+                             {"heldout_init", m_options.heldout_init}};
       save_checkpoint((dir / "last.ckpt").string(), m_model, m_config, meta);
       const double score = m_val.windows.empty() ? rec.train_mpjpe : rec.val_mpjpe;
       if (score < m_best_val) {

@@ -70,6 +70,29 @@ void TrainingSet::add(const Sequence& seq_in, const std::string& name, const std
   sequences.push_back(std::move(s));
 }
 
+int object_fold(const std::string& object, int folds) {
+  GEARS_CHECK(folds >= 1, "object_fold: need at least one fold, got ", folds);
+  const std::string name = object.substr(0, object.rfind("#mirrored"));
+  uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bit
+  for (unsigned char c : name) h = (h ^ c) * 1099511628211ull;
+  return static_cast<int>(h % static_cast<uint64_t>(folds));
+}
+
+void TrainingSet::hold_out_fold(int fold, int folds) {
+  GEARS_CHECK(folds >= 2 && fold >= 0 && fold < folds, "hold-out fold ", fold, "/", folds,
+              ": need 0 <= fold < folds and folds >= 2");
+  std::vector<TrainingSequence> kept;
+  std::map<std::string, ObjectSurfaces> used;
+  for (TrainingSequence& s : sequences) {
+    if (object_fold(s.object, folds) == fold) continue;
+    if (!used.count(s.object)) used.emplace(s.object, std::move(surfaces.at(s.object)));
+    kept.push_back(std::move(s));
+  }
+  sequences = std::move(kept);
+  surfaces = std::move(used);
+  windows.clear();
+}
+
 void TrainingSet::make_windows(int window, int stride) {
   windows.clear();
   for (int i = 0; i < static_cast<int>(sequences.size()); ++i)

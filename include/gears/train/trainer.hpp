@@ -24,6 +24,14 @@ struct TrainOptions {
   int max_batches = -1;         ///< per epoch, for smoke runs and tests (< 0: all)
   int threads = 0;              ///< torch threads (0: all cores)
   std::string dataset_summary;  ///< stored in checkpoint metadata
+  /// Cross-fitted initial joints for the displacement stage (empty: the model's own). Entry k
+  /// is a checkpoint whose JointInitNet never saw the objects of fold k (object_fold; `gears
+  /// train --hold-out-fold k/K`); a training window of such an object is refined from that
+  /// model's joints. They err on it as the trained model's own JointInitNet errs on unseen
+  /// objects, while its own joints on its own training objects are far better, so the
+  /// displacement stage learns the corrections it will have to make. Each must share the
+  /// model's cube and trajectory sensors.
+  std::vector<std::string> heldout_init;
   DistributedOptions distributed;
   /// Called after every optimiser step with (epoch, step, loss); for tests.
   std::function<void(int, long long, double)> on_step;
@@ -57,6 +65,9 @@ class Trainer {
  private:
   struct Batch;
   Batch make_batch(const TrainingSet& set, const std::vector<WindowRef>& refs, uint64_t seed) const;
+  void load_heldout_models();
+  /// Per window, the initial joints of the held-out model of its object's fold: [B,T,21,3].
+  torch::Tensor heldout_init(const Batch& batch) const;
   void save_state(int next_epoch) const;
   void load_state();
 
@@ -65,6 +76,7 @@ class Trainer {
   torch::Tensor m_rest_skeleton;
   TrainOptions m_options;
   GearsModel m_model{nullptr};
+  std::vector<GearsModel> m_heldout;  ///< TrainOptions::heldout_init, in eval mode
   std::unique_ptr<torch::optim::Adam> m_optimizer;
   std::unique_ptr<Distributed> m_dist;
   std::vector<EpochRecord> m_records;

@@ -48,7 +48,16 @@ struct TrainingSet {
   /// Cuts every sequence into windows of `window` frames `stride` apart; a sequence shorter
   /// than a window gives one window (padded by repeating its last frame).
   void make_windows(int window, int stride);
+  /// Drops the sequences (and surfaces) of the objects in cross-fitting fold `fold` of
+  /// `folds`: the training data of a JointInitNet that must not see them. Call before
+  /// make_windows.
+  void hold_out_fold(int fold, int folds);
 };
+
+/// The cross-fitting fold (0 … folds − 1) of an object, fixed by its name: a hash, so it is
+/// the same in every run and on every machine. A left hand's mirrored copy ("NAME#mirrored")
+/// is in its object's fold.
+int object_fold(const std::string& object, int folds);
 
 /// Window starts for a sequence of T frames.
 std::vector<int> window_starts(int T, int window, int stride);
