@@ -82,8 +82,8 @@ Trainer::Trainer(const ModelConfig& config, TrainingSet train, TrainingSet val,
 void Trainer::load_heldout_models() {
   const std::vector<std::string>& paths = m_options.heldout_init;
   GEARS_CHECK(paths.size() != 1,
-              "held-out initial joints need one checkpoint per fold, at least 2; got 1 (",
-              paths[0], ")");
+              "held-out initial joints need one checkpoint per fold, at least 2; got 1 (", paths[0],
+              ")");
   const nlohmann::json sensors = model_config_to_json(m_config)["sensors"];
   for (size_t k = 0; k < paths.size(); ++k) {
     Checkpoint c = load_checkpoint(paths[k], m_config.device);
@@ -110,7 +110,7 @@ torch::Tensor Trainer::heldout_init(const Batch& batch) const {
     GearsModel model = m_heldout[k];  // a shared handle: forward is not const
     joints.index_copy_(0, idx,
                        model->init_forward(batch.cube.index_select(0, idx),
-                                                  batch.trajectory.index_select(0, idx)));
+                                           batch.trajectory.index_select(0, idx)));
   }
   return joints;
 }

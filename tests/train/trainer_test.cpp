@@ -8,6 +8,8 @@
 
 #include <cmath>
 
+#include "gears/core/error.hpp"
+#include "gears/nn/checkpoint.hpp"
 #include "train/train_test_util.hpp"
 
 using namespace gears;
@@ -113,4 +115,79 @@ TEST(TrainingSet, AKnownShapeGivesTheMeanHandTarget) {
   ASSERT_EQ(log.size(), 1u);
   EXPECT_TRUE(std::isfinite(log.front().train_mpjpe));
   fs::remove_all(o.run_dir);
+}
+
+TEST(TrainingSet, ObjectFoldsAreStableAndHoldOutRemovesOneFold) {
+  // A mirrored copy shares its object's fold; the folds split many names roughly evenly.
+  EXPECT_EQ(object_fold("mug-00008", 3), object_fold("mug-00008#mirrored", 3));
+  int in_zero = 0;
+  for (int i = 0; i < 200; ++i) {
+    const int f = object_fold("box-" + std::to_string(i), 2);
+    ASSERT_TRUE(f == 0 || f == 1);
+    in_zero += f == 0;
+  }
+  EXPECT_GT(in_zero, 60);
+  EXPECT_LT(in_zero, 140);
+
+  const ModelConfig c = test::tiny_train_config();
+  TrainingSet set = test::tiny_set(c, test::open_hand_rest(), 6);
+  int in_fold1 = 0;
+  for (const TrainingSequence& s : set.sequences) in_fold1 += object_fold(s.object, 2) == 1;
+  set.hold_out_fold(1, 2);
+  EXPECT_EQ(set.sequences.size(), 6u - in_fold1);
+  for (const TrainingSequence& s : set.sequences) EXPECT_EQ(object_fold(s.object, 2), 0);
+  EXPECT_EQ(set.surfaces.size(), set.sequences.size());  // one object per tiny sequence
+  EXPECT_THROW(set.hold_out_fold(2, 2), Error);
+}
+
+// With held-out initial joints the displacement stage learns to correct that model's errors,
+// and the JointInitNet trains exactly as without them (its loss never sees them).
+TEST(Trainer, DisplacementLearnsFromHeldOutInitialJoints) {
+  const ModelConfig c = test::tiny_train_config();
+  const Points rest = test::open_hand_rest();
+  auto train = [&](const std::string& run, std::vector<std::string> heldout) {
+    TrainOptions o;
+    o.run_dir = run;
+    o.epochs = 20;
+    o.threads = 1;
+    o.heldout_init = std::move(heldout);
+    Trainer t(c, test::tiny_set(c, rest, 4), TrainingSet{}, test::to_tensor(rest), o);
+    return t.run();
+  };
+  const std::string plain_run = test::temp_run("plain");
+  const std::vector<EpochRecord> plain = train(plain_run, {});
+  // A "fold model" whose joints are all 3.5 cm off: the trained JointInitNet with its output
+  // bias shifted.
+  Checkpoint fold = load_checkpoint((fs::path(plain_run) / "best.ckpt").string());
+  {
+    torch::NoGradGuard no_grad;
+    int shifted = 0;
+    for (auto& p : fold.model->named_parameters())
+      if (p.key().find("joint_init") == 0 && p.key().find("bias") != std::string::npos &&
+          p.value().numel() == 60) {
+        p.value().add_(0.2);  // network units of 0.1 m, on every coordinate
+        ++shifted;
+      }
+    ASSERT_EQ(shifted, 1) << "the JointInitNet's output layer was not found";
+  }
+  const std::string path = plain_run + "_fold.ckpt";
+  save_checkpoint(path, fold.model, c);
+
+  const std::string stacked_run = test::temp_run("stacked");
+  const std::vector<EpochRecord> stacked = train(stacked_run, {path, path});
+  ASSERT_EQ(stacked.size(), 20u);
+  // The displacement stage starts from the fold model's joints …
+  EXPECT_GT(stacked.front().train_mpjpe, 0.025);
+  // … and learns to undo most of their error.
+  EXPECT_LT(stacked.back().train_mpjpe, 0.4 * stacked.front().train_mpjpe)
+      << 1e3 * stacked.front().train_mpjpe << " mm → " << 1e3 * stacked.back().train_mpjpe << " mm";
+  for (size_t e = 0; e < plain.size(); ++e)
+    EXPECT_NEAR(stacked[e].train_init_mpjpe, plain[e].train_init_mpjpe, 1e-7) << "epoch " << e;
+  // One checkpoint is not a set of folds.
+  TrainOptions bad;
+  bad.run_dir = test::temp_run("bad");
+  bad.heldout_init = {path};
+  EXPECT_THROW(Trainer(c, test::tiny_set(c, rest, 2), TrainingSet{}, test::to_tensor(rest), bad),
+               Error);
+  for (const std::string& p : {plain_run, stacked_run, bad.run_dir, path}) fs::remove_all(p);
 }
