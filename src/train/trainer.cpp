@@ -212,10 +212,14 @@ EpochRecord Trainer::train_epoch(int epoch) {
       noise.select(2, 0).zero_();  // the wrist is an input
       refine_input = refine_input + noise;
     }
-    const LocalSensing sensing =
-        sense_locally(refine_input, batch.pointers(), m_rest_skeleton, m_config);
-    rec.local_sensing_seconds += seconds_since(t_sense);
-    out.refined = m_model->refine_forward(sensing, refine_input);
+    if (m_config.displacement.enabled) {
+      const LocalSensing sensing =
+          sense_locally(refine_input, batch.pointers(), m_rest_skeleton, m_config);
+      rec.local_sensing_seconds += seconds_since(t_sense);
+      out.refined = m_model->refine_forward(sensing, refine_input);
+    } else {
+      out.refined = refine_input;  // JointInitNet alone (a fold model): nothing to sense for
+    }
     const GearsLoss loss = m_model->loss(out, batch.gt, batch.gt_mean_hand);
     m_optimizer->zero_grad();
     loss.total.backward();
@@ -266,7 +270,9 @@ ValidationResult Trainer::validate() {
     torch::Tensor joints = retarget_to_hands(m_model->init_forward(batch.cube, batch.trajectory),
                                              batch.pointers(), m_rest_skeleton);
     init_sum += mean_joint_error(joints, batch.gt) * refs.size();
-    for (int it = 0; it < std::max(1, m_config.inference.refine_iterations); ++it)
+    const int iterations =
+        m_config.displacement.enabled ? std::max(1, m_config.inference.refine_iterations) : 0;
+    for (int it = 0; it < iterations; ++it)
       joints = m_model->refine_forward(
           sense_locally(joints, batch.pointers(), m_rest_skeleton, m_config), joints);
     refined_sum += mean_joint_error(joints, batch.gt) * refs.size();

@@ -14,7 +14,11 @@
 namespace gears {
 
 namespace {
-/// FNV-1a: a seed from a name that is the same on every platform (std::hash is not).
+/// The key suffix of a left-hand clip's mirrored object (TrainingSet::add).
+constexpr const char* kMirroredSuffix = "#mirrored";
+
+/// FNV-1a: a seed from a name that is the same on every platform (std::hash is not); also
+/// the hash of object_fold.
 uint64_t name_seed(const std::string& s) {
   uint64_t h = 1469598103934665603ULL;
   for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
@@ -42,7 +46,7 @@ void TrainingSet::add(const Sequence& seq_in, const std::string& name, const std
   const bool left = seq_in.side == "left";
   TrainingSequence s;
   s.name = name;
-  s.object = left ? object + "#mirrored" : object;
+  s.object = left ? object + kMirroredSuffix : object;
   const Points wrist_pos = left ? mirror_points(seq_in.wrist_pos) : seq_in.wrist_pos;
   const Points wrist_rot = left ? mirror_axis_angles(seq_in.wrist_orient) : seq_in.wrist_orient;
   const Points obj_pos = left ? mirror_points(seq_in.obj_transl) : seq_in.obj_transl;
@@ -72,10 +76,8 @@ void TrainingSet::add(const Sequence& seq_in, const std::string& name, const std
 
 int object_fold(const std::string& object, int folds) {
   GEARS_CHECK(folds >= 1, "object_fold: need at least one fold, got ", folds);
-  const std::string name = object.substr(0, object.rfind("#mirrored"));
-  uint64_t h = 1469598103934665603ull;  // FNV-1a, 64 bit
-  for (unsigned char c : name) h = (h ^ c) * 1099511628211ull;
-  return static_cast<int>(h % static_cast<uint64_t>(folds));
+  const std::string name = object.substr(0, object.rfind(kMirroredSuffix));
+  return static_cast<int>(name_seed(name) % static_cast<uint64_t>(folds));
 }
 
 void TrainingSet::hold_out_fold(int fold, int folds) {

@@ -117,6 +117,27 @@ TEST(TrainingSet, AKnownShapeGivesTheMeanHandTarget) {
   fs::remove_all(o.run_dir);
 }
 
+// Without the displacement stage (`gears train --init-only`, a fold model) the JointInitNet
+// still learns, and the refined joints are its own.
+TEST(Trainer, InitOnlyTrainsTheJointInitNetAlone) {
+  ModelConfig c = test::tiny_train_config();
+  c.displacement.enabled = false;
+  const Points rest = test::open_hand_rest();
+  TrainOptions o;
+  o.run_dir = test::temp_run("init_only");
+  o.epochs = 10;
+  o.threads = 1;
+  Trainer t(c, test::tiny_set(c, rest, 4), test::tiny_set(c, rest, 1), test::to_tensor(rest), o);
+  const std::vector<EpochRecord> log = t.run();
+  ASSERT_EQ(log.size(), 10u);
+  EXPECT_LT(log.back().train_init_mpjpe, log.front().train_init_mpjpe / 2);
+  for (const EpochRecord& r : log) {
+    EXPECT_EQ(r.train_mpjpe, r.train_init_mpjpe) << "epoch " << r.epoch;
+    EXPECT_EQ(r.val_mpjpe, r.val_init_mpjpe) << "epoch " << r.epoch;
+  }
+  fs::remove_all(o.run_dir);
+}
+
 TEST(TrainingSet, ObjectFoldsAreStableAndHoldOutRemovesOneFold) {
   // A mirrored copy shares its object's fold; the folds split many names roughly evenly.
   EXPECT_EQ(object_fold("mug-00008", 3), object_fold("mug-00008#mirrored", 3));
