@@ -6,17 +6,28 @@
 
 namespace gears {
 
-double mpjpe(const MatrixXfR& pred, const MatrixXfR& gt) {
+std::vector<double> per_joint_error(const MatrixXfR& pred, const MatrixXfR& gt) {
   GEARS_CHECK(pred.rows() == gt.rows() && pred.cols() == gt.cols() && pred.cols() % 3 == 0,
               "MPJPE needs joints of equal shape, got ", pred.rows(), "×", pred.cols(), " and ",
               gt.rows(), "×", gt.cols());
   const Eigen::Index T = pred.rows(), J = pred.cols() / 3;
-  if (T == 0 || J == 0) return 0.0;
-  double sum = 0;
-  for (Eigen::Index t = 0; t < T; ++t)
-    for (Eigen::Index j = 0; j < J; ++j)
+  std::vector<double> error(static_cast<size_t>(J), 0.0);
+  if (T == 0) return error;
+  for (Eigen::Index j = 0; j < J; ++j) {
+    double sum = 0;
+    for (Eigen::Index t = 0; t < T; ++t)
       sum += (pred.block<1, 3>(t, 3 * j) - gt.block<1, 3>(t, 3 * j)).cast<double>().norm();
-  return sum / static_cast<double>(T * J);
+    error[static_cast<size_t>(j)] = sum / static_cast<double>(T);
+  }
+  return error;
+}
+
+double mpjpe(const MatrixXfR& pred, const MatrixXfR& gt) {
+  const std::vector<double> error = per_joint_error(pred, gt);
+  if (error.empty()) return 0.0;
+  double sum = 0;
+  for (double e : error) sum += e;
+  return sum / static_cast<double>(error.size());
 }
 
 double jitter(const MatrixXfR& joints) {

@@ -68,7 +68,10 @@ SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth
   SequenceMetrics m;
   m.frames = T;
   m.jitter_frames = std::max(0, T - 2);
-  m.mpjpe = 1e3 * mpjpe(pred.joints, truth.joints);
+  m.joint_error = per_joint_error(pred.joints, truth.joints);
+  double sum = 0;
+  for (double& e : m.joint_error) sum += e *= 1e3;
+  m.mpjpe = sum / static_cast<double>(m.joint_error.size());
   m.jitter = 1e3 * jitter(pred.joints);
 
   const Eigen::AlignedBox3f object_box = object.mesh().bounding_box();
@@ -106,6 +109,22 @@ SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth
   return m;
 }
 
+namespace {
+
+/// The rows' per-joint errors weighted by frames; empty if a row has none or they disagree.
+std::vector<double> pooled_joint_error(const std::vector<SequenceMetrics>& rows, int frames) {
+  if (rows.empty() || frames <= 0) return {};
+  std::vector<double> pooled(rows.front().joint_error.size(), 0.0);
+  for (const SequenceMetrics& r : rows) {
+    if (r.joint_error.size() != pooled.size() || pooled.empty()) return {};
+    for (size_t k = 0; k < pooled.size(); ++k) pooled[k] += r.joint_error[k] * r.frames;
+  }
+  for (double& e : pooled) e /= frames;
+  return pooled;
+}
+
+}  // namespace
+
 MetricSummary summarize(const std::vector<SequenceMetrics>& rows, const std::string& method,
                         const std::string& object) {
   MetricSummary s;
@@ -128,6 +147,7 @@ MetricSummary summarize(const std::vector<SequenceMetrics>& rows, const std::str
   const double nan = std::numeric_limits<double>::quiet_NaN();
   auto mean = [nan](double sum, int n) { return n > 0 ? sum / n : nan; };
   s.mpjpe = mean(mp, s.frames);
+  s.joint_error = pooled_joint_error(rows, s.frames);
   s.jitter = mean(jit, s.jitter_frames);
   s.penetration_depth = mean(pd, s.mesh_frames);
   s.intersection_volume = mean(iv, s.mesh_frames);

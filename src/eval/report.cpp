@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "gears/core/error.hpp"
+#include "gears/core/joints.hpp"
 #include "gears/io/atomic_file.hpp"
 #include "gears/io/json.hpp"
 
@@ -60,6 +61,26 @@ std::string read_string(const nlohmann::json& j, const char* key, const std::str
   return get_required<std::string>(j, key, where);
 }
 
+nlohmann::json numbers(const std::vector<double>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(number(x));
+  return a;
+}
+
+/// An optional array of numbers (absent in reports written before it existed).
+std::vector<double> read_numbers(const nlohmann::json& j, const char* key,
+                                 const std::string& where) {
+  const nlohmann::json* v = detail::json_find(j, key, where);
+  if (!v) return {};
+  GEARS_CHECK(v->is_array(), where, ": key '", key, "' must be an array");
+  std::vector<double> out;
+  for (const nlohmann::json& x : *v) {
+    GEARS_CHECK(x.is_null() || x.is_number(), where, ": key '", key, "' must hold numbers or null");
+    out.push_back(x.is_null() ? std::numeric_limits<double>::quiet_NaN() : x.get<double>());
+  }
+  return out;
+}
+
 nlohmann::json summary_json(const MetricSummary& s) {
   return {{"method", s.method},
           {"object", s.object},
@@ -73,7 +94,8 @@ nlohmann::json summary_json(const MetricSummary& s) {
           {"iv_cm3", number(s.intersection_volume)},
           {"ciou_pct", number(s.contact_iou)},
           {"jitter_mm_per_frame2", number(s.jitter)},
-          {"contact_ratio_pct", number(s.contact_ratio)}};
+          {"contact_ratio_pct", number(s.contact_ratio)},
+          {"joint_error_mm", numbers(s.joint_error)}};
 }
 
 MetricSummary summary_from(const nlohmann::json& j, const std::string& where) {
@@ -91,6 +113,7 @@ MetricSummary summary_from(const nlohmann::json& j, const std::string& where) {
   s.contact_iou = read_number(j, "ciou_pct", where);
   s.jitter = read_number(j, "jitter_mm_per_frame2", where);
   s.contact_ratio = read_number(j, "contact_ratio_pct", where);
+  s.joint_error = read_numbers(j, "joint_error_mm", where);
   return s;
 }
 
@@ -107,7 +130,8 @@ nlohmann::json row_json(const SequenceMetrics& r) {
           {"iv_cm3", number(r.intersection_volume)},
           {"ciou_pct", number(r.contact_iou)},
           {"jitter_mm_per_frame2", number(r.jitter)},
-          {"contact_ratio_pct", number(r.contact_ratio)}};
+          {"contact_ratio_pct", number(r.contact_ratio)},
+          {"joint_error_mm", numbers(r.joint_error)}};
 }
 
 SequenceMetrics row_from(const nlohmann::json& j, const std::string& where) {
@@ -125,6 +149,7 @@ SequenceMetrics row_from(const nlohmann::json& j, const std::string& where) {
   r.contact_iou = read_number(j, "ciou_pct", where);
   r.jitter = read_number(j, "jitter_mm_per_frame2", where);
   r.contact_ratio = read_number(j, "contact_ratio_pct", where);
+  r.joint_error = read_numbers(j, "joint_error_mm", where);
   return r;
 }
 
@@ -152,6 +177,29 @@ std::string table_row(const std::string& label, const MetricSummary& s) {
     << " | " << fixed(s.penetration_depth, 2) << " | " << fixed(s.intersection_volume, 2) << " | "
     << fixed(s.contact_iou, 1) << " | " << fixed(s.jitter, 2) << " | " << fixed(s.contact_ratio, 1)
     << " |\n";
+  return o.str();
+}
+
+/// The per-joint table: one row per joint, one column per method with per-joint errors (the
+/// ground truth, zero everywhere, left out); empty when no method has them.
+std::string per_joint_markdown(const EvalReport& report) {
+  std::vector<const MetricSummary*> cols;
+  for (const MetricSummary& s : report.overall)
+    if (s.joint_error.size() == kJointNames.size() && s.method != "ground truth")
+      cols.push_back(&s);
+  if (cols.empty()) return "";
+  std::ostringstream o;
+  o << "\n## Per joint\n\nMean position error of each joint over all frames (mm; DESIGN §3 "
+       "order).\n\n| joint |";
+  for (const MetricSummary* s : cols) o << " " << s->method << " |";
+  o << "\n|---|";
+  for (size_t i = 0; i < cols.size(); ++i) o << "---:|";
+  o << "\n";
+  for (size_t k = 0; k < kJointNames.size(); ++k) {
+    o << "| " << kJointNames[k] << " |";
+    for (const MetricSummary* s : cols) o << " " << fixed(s->joint_error[k], 1) << " |";
+    o << "\n";
+  }
   return o.str();
 }
 
@@ -226,34 +274,40 @@ std::string report_markdown(const EvalReport& report) {
   for (const std::string& name : objects)
     for (const MetricSummary& s : report.per_object)
       if (s.object == name) o << "| " << name << " " << table_row(s.method, s);
+  o << per_joint_markdown(report);
   return o.str();
 }
 
 std::string report_csv(const EvalReport& report) {
   std::ostringstream o;
   o << "level,method,object,sequence,sequences,frames,mesh_frames,contact_frames,mpjpe_mm,pd_mm,"
-       "iv_cm3,ciou_pct,jitter_mm_per_frame2,contact_ratio_pct\n";
+       "iv_cm3,ciou_pct,jitter_mm_per_frame2,contact_ratio_pct";
+  for (const char* name : kJointNames) o << ",error_" << name << "_mm";
+  o << '\n';
   auto line = [&](const std::string& level, const std::string& method, const std::string& object,
                   const std::string& sequence, int sequences, int frames, int mesh_frames,
                   int contact_frames, double mp, double pd, double iv, double ci, double jit,
-                  double cr) {
+                  double cr, const std::vector<double>& joint_error) {
     o << level << ',' << csv_field(method) << ',' << csv_field(object) << ',' << csv_field(sequence)
       << ',' << sequences << ',' << frames << ',' << mesh_frames << ',' << contact_frames << ','
       << csv_number(mp) << ',' << csv_number(pd) << ',' << csv_number(iv) << ',' << csv_number(ci)
-      << ',' << csv_number(jit) << ',' << csv_number(cr) << '\n';
+      << ',' << csv_number(jit) << ',' << csv_number(cr);
+    for (size_t k = 0; k < kJointNames.size(); ++k)
+      o << ',' << (k < joint_error.size() ? csv_number(joint_error[k]) : std::string());
+    o << '\n';
   };
   for (const MetricSummary& s : report.overall)
     line("overall", s.method, "", "", s.sequences, s.frames, s.mesh_frames, s.contact_frames,
          s.mpjpe, s.penetration_depth, s.intersection_volume, s.contact_iou, s.jitter,
-         s.contact_ratio);
+         s.contact_ratio, s.joint_error);
   for (const MetricSummary& s : report.per_object)
     line("object", s.method, s.object, "", s.sequences, s.frames, s.mesh_frames, s.contact_frames,
          s.mpjpe, s.penetration_depth, s.intersection_volume, s.contact_iou, s.jitter,
-         s.contact_ratio);
+         s.contact_ratio, s.joint_error);
   for (const SequenceMetrics& r : report.rows)
     line("sequence", r.method, r.object, r.sequence, 1, r.frames, r.mesh_frames, r.contact_frames,
          r.mpjpe, r.penetration_depth, r.intersection_volume, r.contact_iou, r.jitter,
-         r.contact_ratio);
+         r.contact_ratio, r.joint_error);
   return o.str();
 }
 

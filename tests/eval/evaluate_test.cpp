@@ -176,6 +176,15 @@ TEST(EvalMetrics, JointErrorAndJitterInMillimetres) {
   double expected = 0;
   for (int t = 0; t < 5; ++t) expected += std::sqrt(25.0 + t * t * t * t) / 5;
   EXPECT_NEAR(m.mpjpe, expected, 1e-3);
+  ASSERT_EQ(m.joint_error.size(), 21u);  // every joint moved alike
+  for (double e : m.joint_error) EXPECT_NEAR(e, expected, 1e-3);
+  // The index tip alone 1 cm further off in frame 2: its error grows by 2 mm (1/5 frames).
+  HandMotion tip = pred;
+  tip.joints(2, 3 * 17 + 1) += 0.01f;
+  const SequenceMetrics mt = measure_sequence(tip, truth, hand_box_faces(), object, motion, o);
+  const double frame2 = std::sqrt(9.0 + 14.0 * 14.0 + 16.0) / 5 - std::sqrt(25.0 + 16.0) / 5;
+  EXPECT_NEAR(mt.joint_error[17], expected + frame2, 1e-3);
+  EXPECT_NEAR(mt.joint_error[16], expected, 1e-3);
   const SequenceMetrics s = measure_sequence(still, truth, hand_box_faces(), object, motion, o);
   EXPECT_NEAR(s.jitter, 0.0, 1e-9);
   // A constant z-acceleration of 2 mm/frame² on the static joints.
@@ -216,6 +225,13 @@ TEST(EvalSummary, FrameWeightedMeans) {
   EXPECT_NEAR(s.contact_iou, (4 * 50 + 6 * 100) / 10.0, 1e-12);
   EXPECT_TRUE(std::isnan(summarize({b}, "m").contact_iou));
   EXPECT_TRUE(std::isnan(summarize({}, "m").mpjpe));
+  EXPECT_TRUE(s.joint_error.empty());  // none of the rows has per-joint errors
+  a.joint_error.assign(21, 1.0), b.joint_error.assign(21, 5.0), c.joint_error.assign(21, 2.0);
+  b.joint_error[20] = 11.0;
+  const MetricSummary j = summarize({a, b, c}, "m");
+  ASSERT_EQ(j.joint_error.size(), 21u);
+  EXPECT_NEAR(j.joint_error[0], (10 * 1 + 30 * 5 + 20 * 2) / 60.0, 1e-12);
+  EXPECT_NEAR(j.joint_error[20], (10 * 1 + 30 * 11 + 20 * 2) / 60.0, 1e-12);
 }
 
 TEST(EvalBaselines, CubeDescriptorHoldsTheAreaInsideTheBox) {

@@ -60,13 +60,14 @@ struct SequenceMetrics {
   std::string method;
   std::string sequence;  ///< sequence file, relative to the dataset
   std::string object;
-  int frames = 0;                  ///< frames of MPJPE
-  int jitter_frames = 0;           ///< frames with an acceleration (frames − 2, at least 0)
-  int mesh_frames = 0;             ///< frames measured for PD, IV and contact ratio (frame_step)
-  int contact_frames = 0;          ///< of them, those with ground-truth contact (C-IoU's frames)
-  double mpjpe = 0;                ///< mm, 21 joints, world frame
-  double penetration_depth = 0;    ///< mm, per-frame maximum depth, mean over mesh frames
-  double intersection_volume = 0;  ///< cm³, mean over mesh frames
+  int frames = 0;                   ///< frames of MPJPE
+  int jitter_frames = 0;            ///< frames with an acceleration (frames − 2, at least 0)
+  int mesh_frames = 0;              ///< frames measured for PD, IV and contact ratio (frame_step)
+  int contact_frames = 0;           ///< of them, those with ground-truth contact (C-IoU's frames)
+  double mpjpe = 0;                 ///< mm, 21 joints, world frame
+  std::vector<double> joint_error;  ///< mm per joint (DESIGN §3 order), mean over frames
+  double penetration_depth = 0;     ///< mm, per-frame maximum depth, mean over mesh frames
+  double intersection_volume = 0;   ///< cm³, mean over mesh frames
   double contact_iou = std::numeric_limits<double>::quiet_NaN();  ///< %, NaN: no GT contact
   double jitter = 0;                                              ///< mm/frame²
   double contact_ratio = 0;  ///< %, mesh frames in which the hand touches the object
@@ -94,6 +95,8 @@ struct MetricSummary {
   int frames = 0, jitter_frames = 0, mesh_frames = 0, contact_frames = 0;
   double mpjpe = 0, penetration_depth = 0, intersection_volume = 0, contact_iou = 0, jitter = 0,
          contact_ratio = 0;
+  /// mm per joint, weighted by frames like MPJPE; empty when a row has none (an old report).
+  std::vector<double> joint_error;
 };
 
 /// The summary of `rows` (any mix of sequences; method and object are taken from the

@@ -19,17 +19,20 @@ struct PaperFigures {
 
 /// The Markdown report: the overall table (one row per method, then the paper's GRAB row,
 /// labelled as such), the issue-6 ratio checks when the full model, JointInitNet alone and
-/// the relaxed hand are present, and the per-object table.
+/// the relaxed hand are present, the per-object table and the per-joint table (joints by
+/// methods).
 std::string report_markdown(const EvalReport& report);
 /// Only the overall table with the paper's row (what the CLI prints).
 std::string overall_table_markdown(const EvalReport& report);
 
 /// CSV, one line per summary and per sequence: level (overall|object|sequence), method,
 /// object, sequence, sequences, frames, mesh_frames, contact_frames, mpjpe_mm, pd_mm, iv_cm3,
-/// ciou_pct, jitter_mm_per_frame2, contact_ratio_pct. NaN is written as an empty field.
+/// ciou_pct, jitter_mm_per_frame2, contact_ratio_pct, then error_<joint>_mm for the 21 joints
+/// (DESIGN §3 order, kJointNames). NaN or a missing value is written as an empty field.
 std::string report_csv(const EvalReport& report);
 
-/// JSON: dataset, split, options, methods, overall, per_object, sequences, paper_grab.
+/// JSON: dataset, split, options, methods, overall, per_object, sequences, paper_grab; each
+/// summary and sequence also holds joint_error_mm (21 numbers; optional when read back).
 /// NaN is written as null.
 std::string report_json(const EvalReport& report);
 /// Parses report_json's output back (null → NaN). Throws gears::Error naming `source` and
