@@ -22,7 +22,8 @@ namespace {
 
 struct EvalArgs {
   std::string model, data, split = "test", out, hand, device;
-  bool baselines = false, no_truth = false, no_progress = false, unknown_shape = false;
+  bool baselines = false, no_truth = false, no_progress = false, unknown_shape = false,
+       fit_wrist_orientation = false;
   std::vector<std::string> ablations;
   int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1, iterative = 0;
   double voxel_pitch = 0.005;
@@ -69,6 +70,7 @@ void run(const EvalArgs& a) {
   SynthesisOptions so;
   so.write_vertices = true;
   so.seed = a.seed;
+  so.hold_wrist_orientation = !a.fit_wrist_orientation;
   auto synth_with = [&](Checkpoint* ck) {
     return [ck, &hand, so](const Sequence& task, const TriangleMesh& mesh) {
       return synthesize(task, mesh, *ck, hand, so);
@@ -76,6 +78,7 @@ void run(const EvalArgs& a) {
   };
   ModelMethodOptions mo;
   mo.fitting = so.fitting;
+  mo.hold_wrist_orientation = so.hold_wrist_orientation;
   mo.joint_init = a.baselines;
 
   const std::string model_file = checkpoint_path(a.model.empty() ? default_model() : a.model);
@@ -170,6 +173,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the checkpoint's)");
   cmd->add_option("--seed", a.seed, "Seed of the sensor draws and contact samples");
   cmd->add_flag("--no-truth", a.no_truth, "Skip the ground-truth row");
+  cmd->add_flag("--fit-wrist-orientation", a.fit_wrist_orientation,
+                "Fitting (full model and JointInitNet alone) changes the hand's global "
+                "orientation as in the paper (Eq. 13) instead of keeping the task's wrist_orient");
   cmd->add_flag("--unknown-shape", a.unknown_shape,
                 "Withhold the clips' hand_betas: every method predicts the mean hand and fitting "
                 "finds the shape (default: the shape is known, as the paper's target MANO hand)");

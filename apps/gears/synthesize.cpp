@@ -18,7 +18,7 @@ namespace {
 
 struct SynthesizeArgs {
   std::string task, out, model, mesh, hand, device;
-  bool no_fit = false, verts = false, unknown_shape = false;
+  bool no_fit = false, verts = false, unknown_shape = false, fit_wrist_orientation = false;
   int window = 0, overlap = -1;
   uint64_t seed = 0;
 };
@@ -39,6 +39,7 @@ void run(const SynthesizeArgs& a) {
   const HandModel hand = load_hand_or_default(a.hand, "right");
   SynthesisOptions o;
   o.fit = !a.no_fit;
+  o.hold_wrist_orientation = !a.fit_wrist_orientation;
   o.write_vertices = a.verts;
   o.window = a.window;
   o.overlap = a.overlap;
@@ -82,6 +83,9 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_option("--overlap", a.overlap, "Frames shared by neighbouring windows (default: half)");
   cmd->add_option("--seed", a.seed, "Seed of the cube-sensor draws");
   cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
+  cmd->add_flag("--fit-wrist-orientation", a.fit_wrist_orientation,
+                "Let fitting change the hand's global orientation as in the paper (Eq. 13); by "
+                "default it keeps the task's wrist_orient");
   cmd->add_flag("--verts", a.verts, "Also store the hand vertices (T,V,3)");
   cmd->add_flag(
       "--unknown-shape", a.unknown_shape,

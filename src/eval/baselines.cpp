@@ -91,8 +91,10 @@ MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::
     if (options.joint_init) {
       // joints_init already has synthesis's out-of-reach frames relaxed, so both rows differ
       // only in the displacement.
-      motions.push_back(fit_motion(hand, out.joints_init, task.wrist_pos,
-                                   with_known_shape(options.fitting, known_shape(hand, task))));
+      FitOptions fitting = with_known_shape(options.fitting, known_shape(hand, task));
+      if (options.hold_wrist_orientation)
+        fitting = with_fixed_orientation(fitting, task.wrist_orient);
+      motions.push_back(fit_motion(hand, out.joints_init, task.wrist_pos, fitting));
     }
     return motions;
   };

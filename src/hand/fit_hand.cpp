@@ -145,6 +145,13 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     }
     transl0.row(t) = ik_translation(j, rest).transpose() / kTranslScale;
   }
+  const bool hold_orient = opt.fixed_orient.rows() > 0;
+  if (hold_orient) {
+    GEARS_CHECK(opt.fixed_orient.rows() == T, "fit_hand: ", opt.fixed_orient.rows(),
+                " fixed orientations for ", T, " frames");
+    GEARS_CHECK(opt.fixed_orient.allFinite(), "fit_hand: the fixed orientations hold NaN or inf");
+    theta0.leftCols(3) = opt.fixed_orient;
+  }
 
   // Intra-op threads for the fit, restored on exit (also when it throws).
   struct ThreadGuard {
@@ -159,7 +166,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   const auto target = from_matrix(joints).view({T, kNumJoints, 3});
   auto betas = torch::from_blob(beta0.data(), {1, S}).clone().set_requires_grad(opt.fit_betas);
   const auto theta_all = from_matrix(theta0);
-  auto orient = theta_all.index({Slice(), Slice(0, 3)}).clone().set_requires_grad(true);
+  auto orient = theta_all.index({Slice(), Slice(0, 3)}).clone().set_requires_grad(!hold_orient);
   auto pose = theta_all.index({Slice(), Slice(3)}).clone().set_requires_grad(true);
   auto transl = from_matrix(transl0).set_requires_grad(true);
   torch::Tensor lo, hi;
@@ -196,7 +203,10 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     return loss;
   };
 
-  std::vector<torch::Tensor> params = {orient, pose, transl};
+  std::vector<torch::Tensor> params;
+  if (!hold_orient) params.push_back(orient);
+  params.push_back(pose);
+  params.push_back(transl);
   if (opt.fit_betas && S > 0) params.push_back(betas);
   if (opt.adam_steps > 0) {
     torch::optim::Adam adam(params, torch::optim::AdamOptions(opt.adam_lr));
@@ -241,6 +251,11 @@ FitOptions with_known_shape(FitOptions options, const Eigen::VectorXf& betas) {
     options.fit_betas = false;
     options.init_betas = betas;
   }
+  return options;
+}
+
+FitOptions with_fixed_orientation(FitOptions options, const Points& orient) {
+  if (orient.rows()) options.fixed_orient = orient;
   return options;
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
 #include "gears/data/mirror.hpp"
 #include "gears/data/sequence_synthesis.hpp"
 #include "gears/hand/pose_hand.hpp"
@@ -154,7 +155,17 @@ Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int 
   Eigen::VectorXf betas;
   if (options.fit) {
     const auto t0 = Clock::now();
-    const FitResult fit = fit_hand(hand, out.joints, fitting);
+    FitOptions fit_options = fitting;
+    if (options.hold_wrist_orientation) {
+      // The wrist's orientation is an input: the hand keeps it (the wrist frame of the scene,
+      // so the right hand's for a mirrored left task).
+      Points orient(T, 3);
+      for (int t = 0; t < T; ++t)
+        orient.row(t) =
+            matrix_to_axis_angle(wrist.poses[first_frame + t].R).cast<float>().transpose();
+      fit_options = with_fixed_orientation(fitting, orient);
+    }
+    const FitResult fit = fit_hand(hand, out.joints, fit_options);
     times.fitting += since(t0);
     out.joints = fit.joints;
     out.hand_betas = fit.betas;

@@ -18,7 +18,8 @@ namespace {
 
 /// A smooth 30 fps sequence: the wrist turns and travels, the fingers move between two
 /// random poses. Returns the clean joints (T by 63).
-MatrixXfR smooth_sequence(const HandModel& m, int T, unsigned seed, Eigen::VectorXf* betas_out) {
+MatrixXfR smooth_sequence(const HandModel& m, int T, unsigned seed, Eigen::VectorXf* betas_out,
+                          Points* orient_out = nullptr) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> n(0.0f, 1.0f);
   Eigen::VectorXf betas = Eigen::VectorXf::Zero(m.num_betas());
@@ -39,6 +40,7 @@ MatrixXfR smooth_sequence(const HandModel& m, int T, unsigned seed, Eigen::Vecto
   }
   const Vec3 axis = Vec3(n(rng), n(rng), n(rng)).normalized();
   MatrixXfR joints(T, 63);
+  if (orient_out) orient_out->resize(T, 3);
   for (int t = 0; t < T; ++t) {
     const float s = static_cast<float>(t) / static_cast<float>(T - 1);
     HandPose p;
@@ -48,6 +50,7 @@ MatrixXfR smooth_sequence(const HandModel& m, int T, unsigned seed, Eigen::Vecto
     p.transl = Vec3(0.15f * std::sin(2.0f * s), 0.1f * s, -0.05f * s * s);
     const PosedHand h = pose_hand(m, p);
     joints.row(t) = Eigen::Map<const Eigen::RowVectorXf>(h.joints.data(), 63);
+    if (orient_out) orient_out->row(t) = p.theta.row(0);
   }
   if (betas_out) *betas_out = betas;
   return joints;
@@ -126,6 +129,35 @@ TEST(FitHand, SingleFrameAndFixedShape) {
   const FitResult one = fit_hand(m, clean.topRows(1), opt);
   EXPECT_EQ(one.betas, betas);
   EXPECT_LT(one.mpjpe, 1e-3);
+}
+
+TEST(FitHand, HoldsAGivenOrientation) {
+  // The wrist orientation known (an input of synthesis): the fit keeps it exactly, and the
+  // knuckles, which only the orientation, shape and wrist place, come out closer to the truth
+  // than when the orientation is fitted to noisy joints.
+  const HandModel m = test::make_test_hand();
+  Eigen::VectorXf betas;
+  Points orient;
+  const int T = 12;
+  const MatrixXfR clean = smooth_sequence(m, T, 7, &betas, &orient);
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.0f, 0.005f);
+  MatrixXfR noisy = clean;
+  for (int i = 0; i < noisy.size(); ++i) noisy.data()[i] += noise(rng);
+  const FitOptions known = with_known_shape(FitOptions(), betas);
+  const FitResult held = fit_hand(m, noisy, with_fixed_orientation(known, orient));
+  const FitResult free = fit_hand(m, noisy, known);
+  EXPECT_LT((held.orient - orient).cwiseAbs().maxCoeff(), 1e-6f);
+  auto knuckle_error = [&](const FitResult& f) {
+    double sum = 0;
+    for (int t = 0; t < T; ++t)
+      for (int k : {1, 4, 7, 10, 13})
+        sum += (f.joints.block<1, 3>(t, 3 * k) - clean.block<1, 3>(t, 3 * k)).norm();
+    return sum / (5 * T);
+  };
+  EXPECT_LT(knuckle_error(held), knuckle_error(free));
+  EXPECT_LT(held.mpjpe, 0.01);  // still fits the targets
+  EXPECT_THROW(fit_hand(m, noisy, with_fixed_orientation(known, orient.topRows(T - 1))), Error);
 }
 
 TEST(OpenHand, FitDenoisesQuickly) {

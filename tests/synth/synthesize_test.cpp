@@ -20,6 +20,16 @@
 
 using namespace gears;
 
+namespace {
+
+/// Angle (rad) between the fitted hand's global orientation and the task's wrist at frame t.
+double wrist_turn(const Sequence& s, int t) {
+  return geodesic_distance(axis_angle_to_matrix(s.hand_orient.row(t).transpose().cast<double>()),
+                           axis_angle_to_matrix(s.wrist_orient.row(t).transpose().cast<double>()));
+}
+
+}  // namespace
+
 TEST(Synthesize, FillsEveryFrameAndFitsTheHand) {
   Checkpoint ck = test::tiny_model();
   const HandModel hand = load_hand_or_default("", "right");
@@ -35,9 +45,11 @@ TEST(Synthesize, FillsEveryFrameAndFitsTheHand) {
   ASSERT_EQ(out.verts.cols(), 3 * hand.num_verts());
   EXPECT_TRUE(out.joints.allFinite());
   EXPECT_TRUE(out.verts.allFinite());
-  // The fitted hand's wrist follows the input wrist.
-  for (int t = 0; t < 37; ++t)
+  // The fitted hand's wrist follows the input wrist, position and orientation.
+  for (int t = 0; t < 37; ++t) {
     EXPECT_LT((out.joints.block<1, 3>(t, 0) - out.wrist_pos.row(t)).norm(), 1e-5f) << t;
+    EXPECT_LT(wrist_turn(out, t), 1e-5) << t;
+  }
   EXPECT_GT(times.total, 0.0);
   EXPECT_NO_THROW(out.validate("synthesized"));
 }
@@ -59,6 +71,30 @@ TEST(Synthesize, LeftHandIsTheMirrorOfTheRight) {
   MatrixXfR back = l.joints;
   for (int c = 0; c < 63; c += 3) back.col(c) *= -1.0f;
   EXPECT_LT((back - r.joints).cwiseAbs().maxCoeff(), 1e-4f);
+}
+
+TEST(Synthesize, FittingKeepsTheWristOrientationOfALeftHand) {
+  Checkpoint ck = test::tiny_model();
+  const HandModel right = load_hand_or_default("", "right");
+  SynthesisOptions o;
+  o.fitting.adam_steps = 10;
+  o.fitting.lbfgs_steps = 5;
+  Sequence task = test::task(12);
+  task.side = "left";
+  task.wrist_pos = mirror_points(task.wrist_pos);
+  task.wrist_orient = mirror_axis_angles(task.wrist_orient);
+  task.obj_transl = mirror_points(task.obj_transl);
+  task.obj_orient = mirror_axis_angles(task.obj_orient);
+  const TriangleMesh sphere = mirror_mesh(icosphere(0.04f, 3));
+  const Sequence held = synthesize(task, sphere, ck, right, o);
+  o.hold_wrist_orientation = false;  // the paper's fit (Eq. 13) turns the hand freely
+  const Sequence free = synthesize(task, sphere, ck, right, o);
+  double free_turn = 0;
+  for (int t = 0; t < 12; ++t) {
+    EXPECT_LT(wrist_turn(held, t), 1e-5) << t;
+    free_turn = std::max(free_turn, wrist_turn(free, t));
+  }
+  EXPECT_GT(free_turn, 1e-3);
 }
 
 TEST(Synthesize, OutOfReachKeepsTheRelaxedHand) {

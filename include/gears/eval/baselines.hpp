@@ -42,6 +42,9 @@ using SynthesizeFn = std::function<Sequence(const Sequence& task, const Triangle
 struct ModelMethodOptions {
   FitOptions fitting;      ///< for JointInitNet alone (synthesize fits the full model itself)
   bool joint_init = true;  ///< also the "JointInitNet alone" row
+  /// JointInitNet alone's fit holds the task's wrist orientation; set it as the synthesis
+  /// does (SynthesisOptions::hold_wrist_orientation), so both rows are fitted alike.
+  bool hold_wrist_orientation = true;
 };
 
 /// The full model ("name") and, with options.joint_init, "JointInitNet alone" (paper Table 3,

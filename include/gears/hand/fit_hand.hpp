@@ -33,11 +33,19 @@ struct FitOptions {
   float warm_start_sigma = 2.0f;  ///< frames: Gaussian smoothing of the joints fed to the IK
   bool fit_betas = true;          ///< optimise β; when false it stays at init_betas
   Eigen::VectorXf init_betas;     ///< starting shape (#S or empty = zero)
+  /// #T by 3 axis-angle: the global orientation held at these values instead of fitted (not
+  /// in the paper; synthesis passes the task's wrist orientation, which is an input). Empty:
+  /// fitted with the rest of θ (Eq. 13).
+  Points fixed_orient;
 };
 
 /// `options` with a known hand shape held fixed (fit_betas off, init_betas = betas);
 /// unchanged when `betas` is empty (the shape is fitted).
 FitOptions with_known_shape(FitOptions options, const Eigen::VectorXf& betas);
+
+/// `options` with the global orientation held at `orient` (#T by 3 axis-angle, e.g. the
+/// task's wrist_orient); unchanged when `orient` is empty.
+FitOptions with_fixed_orientation(FitOptions options, const Points& orient);
 
 /// Result of fit_hand: DESIGN §4 hand keys plus the fitted joints.
 struct FitResult {

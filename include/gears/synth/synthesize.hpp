@@ -15,9 +15,12 @@
 namespace gears {
 
 struct SynthesisOptions {
-  int window = 0;               ///< frames per window (0: the model's training window)
-  int overlap = -1;             ///< frames shared by neighbouring windows (−1: half a window)
-  bool fit = true;              ///< fit the hand model to the joints (paper §3.4)
+  int window = 0;    ///< frames per window (0: the model's training window)
+  int overlap = -1;  ///< frames shared by neighbouring windows (−1: half a window)
+  bool fit = true;   ///< fit the hand model to the joints (paper §3.4)
+  /// Fitting holds the hand's global orientation at the task's wrist orientation (an input)
+  /// rather than fitting it with the pose as Eq. 13 does (not in the paper; docs/HAND.md).
+  bool hold_wrist_orientation = true;
   bool write_vertices = false;  ///< also fill Sequence::verts
   FitOptions fitting;
   uint64_t seed = 0;  ///< cube-sensor draws
