@@ -28,6 +28,16 @@ double wrist_turn(const Sequence& s, int t) {
                            axis_angle_to_matrix(s.wrist_orient.row(t).transpose().cast<double>()));
 }
 
+/// The task mirrored into a left hand's (x negated), as a left-hand clip of the same scene.
+Sequence mirrored_left(Sequence task) {
+  task.side = "left";
+  task.wrist_pos = mirror_points(task.wrist_pos);
+  task.wrist_orient = mirror_axis_angles(task.wrist_orient);
+  task.obj_transl = mirror_points(task.obj_transl);
+  task.obj_orient = mirror_axis_angles(task.obj_orient);
+  return task;
+}
+
 }  // namespace
 
 TEST(Synthesize, FillsEveryFrameAndFitsTheHand) {
@@ -61,13 +71,7 @@ TEST(Synthesize, LeftHandIsTheMirrorOfTheRight) {
   o.fit = false;  // compare the network outputs exactly
   const TriangleMesh sphere = icosphere(0.04f, 3);
   const Sequence r = synthesize(test::task(20), sphere, ck, right, o);
-  Sequence left_task = test::task(20);
-  left_task.side = "left";
-  left_task.wrist_pos = mirror_points(left_task.wrist_pos);
-  left_task.wrist_orient = mirror_axis_angles(left_task.wrist_orient);
-  left_task.obj_transl = mirror_points(left_task.obj_transl);
-  left_task.obj_orient = mirror_axis_angles(left_task.obj_orient);
-  const Sequence l = synthesize(left_task, mirror_mesh(sphere), ck, right, o);
+  const Sequence l = synthesize(mirrored_left(test::task(20)), mirror_mesh(sphere), ck, right, o);
   MatrixXfR back = l.joints;
   for (int c = 0; c < 63; c += 3) back.col(c) *= -1.0f;
   EXPECT_LT((back - r.joints).cwiseAbs().maxCoeff(), 1e-4f);
@@ -79,12 +83,7 @@ TEST(Synthesize, FittingKeepsTheWristOrientationOfALeftHand) {
   SynthesisOptions o;
   o.fitting.adam_steps = 10;
   o.fitting.lbfgs_steps = 5;
-  Sequence task = test::task(12);
-  task.side = "left";
-  task.wrist_pos = mirror_points(task.wrist_pos);
-  task.wrist_orient = mirror_axis_angles(task.wrist_orient);
-  task.obj_transl = mirror_points(task.obj_transl);
-  task.obj_orient = mirror_axis_angles(task.obj_orient);
+  const Sequence task = mirrored_left(test::task(12));
   const TriangleMesh sphere = mirror_mesh(icosphere(0.04f, 3));
   const Sequence held = synthesize(task, sphere, ck, right, o);
   o.hold_wrist_orientation = false;  // the paper's fit (Eq. 13) turns the hand freely
