@@ -22,12 +22,15 @@ std::vector<double> per_joint_error(const MatrixXfR& pred, const MatrixXfR& gt) 
   return error;
 }
 
-double mpjpe(const MatrixXfR& pred, const MatrixXfR& gt) {
-  const std::vector<double> error = per_joint_error(pred, gt);
-  if (error.empty()) return 0.0;
+double mpjpe_of(const std::vector<double>& joint_error) {
+  if (joint_error.empty()) return 0.0;
   double sum = 0;
-  for (double e : error) sum += e;
-  return sum / static_cast<double>(error.size());
+  for (double e : joint_error) sum += e;
+  return sum / static_cast<double>(joint_error.size());
+}
+
+double mpjpe(const MatrixXfR& pred, const MatrixXfR& gt) {
+  return mpjpe_of(per_joint_error(pred, gt));
 }
 
 double jitter(const MatrixXfR& joints) {

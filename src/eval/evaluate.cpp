@@ -69,9 +69,8 @@ SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth
   m.frames = T;
   m.jitter_frames = std::max(0, T - 2);
   m.joint_error = per_joint_error(pred.joints, truth.joints);
-  double sum = 0;
-  for (double& e : m.joint_error) sum += e *= 1e3;
-  m.mpjpe = sum / static_cast<double>(m.joint_error.size());
+  for (double& e : m.joint_error) e *= 1e3;
+  m.mpjpe = mpjpe_of(m.joint_error);
   m.jitter = 1e3 * jitter(pred.joints);
 
   const Eigen::AlignedBox3f object_box = object.mesh().bounding_box();
@@ -113,10 +112,10 @@ namespace {
 
 /// The rows' per-joint errors weighted by frames; empty if a row has none or they disagree.
 std::vector<double> pooled_joint_error(const std::vector<SequenceMetrics>& rows, int frames) {
-  if (rows.empty() || frames <= 0) return {};
+  if (rows.empty() || frames <= 0 || rows.front().joint_error.empty()) return {};
   std::vector<double> pooled(rows.front().joint_error.size(), 0.0);
   for (const SequenceMetrics& r : rows) {
-    if (r.joint_error.size() != pooled.size() || pooled.empty()) return {};
+    if (r.joint_error.size() != pooled.size()) return {};
     for (size_t k = 0; k < pooled.size(); ++k) pooled[k] += r.joint_error[k] * r.frames;
   }
   for (double& e : pooled) e /= frames;

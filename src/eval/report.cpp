@@ -45,12 +45,17 @@ nlohmann::json number(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
+/// A number of key `key` (null → NaN, number's inverse).
+double as_number(const nlohmann::json& v, const char* key, const std::string& where) {
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();
+  GEARS_CHECK(v.is_number(), where, ": key '", key, "' must hold a number or null");
+  return v.get<double>();
+}
+
 double read_number(const nlohmann::json& j, const char* key, const std::string& where) {
   const nlohmann::json* v = detail::json_find(j, key, where);
   GEARS_CHECK(v, where, ": missing key '", key, "'");
-  if (v->is_null()) return std::numeric_limits<double>::quiet_NaN();
-  GEARS_CHECK(v->is_number(), where, ": key '", key, "' must be a number or null");
-  return v->get<double>();
+  return as_number(*v, key, where);
 }
 
 int read_int(const nlohmann::json& j, const char* key, const std::string& where) {
@@ -74,10 +79,7 @@ std::vector<double> read_numbers(const nlohmann::json& j, const char* key,
   if (!v) return {};
   GEARS_CHECK(v->is_array(), where, ": key '", key, "' must be an array");
   std::vector<double> out;
-  for (const nlohmann::json& x : *v) {
-    GEARS_CHECK(x.is_null() || x.is_number(), where, ": key '", key, "' must hold numbers or null");
-    out.push_back(x.is_null() ? std::numeric_limits<double>::quiet_NaN() : x.get<double>());
-  }
+  for (const nlohmann::json& x : *v) out.push_back(as_number(x, key, where));
   return out;
 }
 
