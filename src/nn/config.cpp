@@ -183,6 +183,7 @@ void visit_config(V& root, ModelConfig& c) {
     m.section("local_net", [&](V& r) {
       r.field("hidden", c.local_net.hidden);
       r.field("out", c.local_net.out);
+      r.field("pool", c.local_net.pool);
       r.field("embed_hidden", c.local_net.embed_hidden);
       r.field("embed_out", c.local_net.embed_out);
     });
@@ -277,6 +278,9 @@ void validate(const ModelConfig& c, const std::string& source) {
   positive(c.local_net.out, "model.local_net.out");
   widths(c.local_net.embed_hidden, "model.local_net.embed_hidden", true);
   positive(c.local_net.embed_out, "model.local_net.embed_out");
+  GEARS_CHECK(c.local_net.pool == "mean" || c.local_net.pool == "max", source,
+              ": 'model.local_net.pool' must be \"mean\" or \"max\", got \"", c.local_net.pool,
+              "\"");
   GEARS_CHECK(c.displacement.mixer == "attention" || c.displacement.mixer == "fc", source,
               ": 'model.displacement.mixer' must be \"attention\" or \"fc\", got \"",
               c.displacement.mixer, "\"");

@@ -49,7 +49,8 @@ GearsModelImpl::GearsModelImpl(const ModelConfig& config) : m_config(config) {
     // With r = 0 the local features are dropped (Table 3), so no LocalPointNet is built.
     if (config.use_local_features())
       m_local_net = register_module(
-          "local_net", LocalPointNet(LocalPointNetOptions().hidden(ln.hidden).out(ln.out)));
+          "local_net", LocalPointNet(LocalPointNetOptions().hidden(ln.hidden).out(ln.out).pool(
+                           ln.pool == "max" ? PointPool::kMaskedMax : PointPool::kMaskedMean)));
     m_embed = register_module(
         "embed", JointEmbedding(JointEmbeddingOptions().hidden(ln.embed_hidden).out(ln.embed_out)));
     const DisplacementConfig& dc = config.displacement;

@@ -15,9 +15,9 @@ torch::Tensor LocalPointNetImpl::forward(const torch::Tensor& points) {
   const std::int64_t B = points.size(0), T = points.size(1), J = points.size(2), K = points.size(3);
   const torch::Tensor flat = points.reshape({B * T * J, K, kInChannels});
   const bool fast = !is_training() && !torch::GradMode::is_enabled();
-  const torch::Tensor pooled =
-      fast ? m_mlp->pooled_inference(flat, PointPool::kMaskedMean, kMaskChannel)
-           : m_mlp->forward_pooled(flat, PointPool::kMaskedMean, kMaskChannel);
+  const PointPool pool = m_options.pool();
+  const torch::Tensor pooled = fast ? m_mlp->pooled_inference(flat, pool, kMaskChannel)
+                                    : m_mlp->forward_pooled(flat, pool, kMaskChannel);
   return m_out(pooled).view({B, T, J, m_options.out()});
 }
 

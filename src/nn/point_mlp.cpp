@@ -45,7 +45,9 @@ torch::Tensor PointMlpImpl::forward_pooled(const torch::Tensor& x, PointPool poo
   const torch::Tensor rows = valid.reshape({-1}).nonzero().squeeze(1);           // [P]
   const torch::Tensor h = forward(x.reshape({G * K, C}).index_select(0, rows));  // [P,C_out]
   const torch::Tensor group = torch::div(rows, K, "floor");
-  const torch::Tensor sum = torch::zeros({G, h.size(1)}, h.options()).index_add(0, group, h);
+  const torch::Tensor zeros = torch::zeros({G, h.size(1)}, h.options());
+  if (pool == PointPool::kMaskedMax) return zeros.index_reduce(0, group, h, "amax");
+  const torch::Tensor sum = zeros.index_add(0, group, h);
   return sum / valid.sum(1, /*keepdim=*/true).to(h.scalar_type()).clamp_min(1.0);
 }
 
@@ -57,8 +59,9 @@ torch::Tensor PointMlpImpl::pooled_inference(const torch::Tensor& x_in, PointPoo
   torch::NoGradGuard no_grad;
   if (!x_in.device().is_cpu() || x_in.scalar_type() != torch::kFloat || is_training())
     return forward_pooled(x_in, pool, mask_channel);
-  const bool is_max = pool == PointPool::kMax;
-  TORCH_CHECK(is_max || (mask_channel >= 0 && mask_channel < x_in.size(2)),
+  const bool masked = is_masked(pool);
+  const bool take_max = pool != PointPool::kMaskedMean;
+  TORCH_CHECK(!masked || (mask_channel >= 0 && mask_channel < x_in.size(2)),
               "PointMlp: bad mask channel");
 
   const torch::Tensor x = x_in.contiguous();
@@ -66,9 +69,10 @@ torch::Tensor PointMlpImpl::pooled_inference(const torch::Tensor& x_in, PointPoo
   const int cin = m_options.in_channels();
   const std::size_t L = m_linears->size();
   const int cout = out_channels();
-  torch::Tensor out = is_max ? torch::full({G, cout}, -std::numeric_limits<float>::infinity())
-                             : torch::zeros({G, cout});
-  if (G == 0 || K == 0) return is_max ? out.zero_() : out;
+  // The masked max starts at zero, the features' floor: an empty group pools to zeros.
+  torch::Tensor out = masked ? torch::zeros({G, cout})
+                             : torch::full({G, cout}, -std::numeric_limits<float>::infinity());
+  if (G == 0 || K == 0) return out.zero_();
 
   // Layer parameters; the first (narrow) Linear is fused with its norm, its weight transposed.
   std::vector<torch::Tensor> weights, biases, gammas, betas;
@@ -98,8 +102,8 @@ torch::Tensor PointMlpImpl::pooled_inference(const torch::Tensor& x_in, PointPoo
   };
   std::vector<Segment> segments;
   std::vector<Chunk> chunks;
-  std::vector<std::int64_t> counts(static_cast<std::size_t>(is_max ? 0 : G));
-  if (!is_max)
+  std::vector<std::int64_t> counts(static_cast<std::size_t>(masked ? G : 0));
+  if (masked)
     at::parallel_for(0, G, 64, [&](std::int64_t g0, std::int64_t g1) {
       for (std::int64_t g = g0; g < g1; ++g) {
         const float* gx = xp + g * K * cin;
@@ -111,8 +115,8 @@ torch::Tensor PointMlpImpl::pooled_inference(const torch::Tensor& x_in, PointPoo
   {
     Chunk cur{0, 0, 0};
     for (std::int64_t g = 0; g < G; ++g) {
-      const std::int64_t n = is_max ? K : counts[static_cast<std::size_t>(g)];
-      if (n == 0) continue;  // no valid point: the mean stays zero
+      const std::int64_t n = masked ? counts[static_cast<std::size_t>(g)] : K;
+      if (n == 0) continue;  // no valid point: the pooled feature stays zero
       if (cur.rows + n > R) {
         chunks.push_back(cur);
         cur = Chunk{segments.size(), 0, 0};
@@ -139,13 +143,13 @@ torch::Tensor PointMlpImpl::pooled_inference(const torch::Tensor& x_in, PointPoo
         // (DESIGN §7).
         std::vector<std::vector<float>> h(L);
         for (std::size_t i = 0; i < L; ++i) h[i].resize(static_cast<std::size_t>(R * widths[i]));
-        std::vector<float> packed(is_max ? 0 : static_cast<std::size_t>(R * cin));
+        std::vector<float> packed(masked ? static_cast<std::size_t>(R * cin) : 0);
         for (std::int64_t ci = c0; ci < c1; ++ci) {
           const Chunk& chunk = chunks[static_cast<std::size_t>(ci)];
           const Segment* seg = segments.data() + chunk.first_segment;
           const std::int64_t rows = chunk.rows;
           const float* in = nullptr;
-          if (is_max) {
+          if (!masked) {
             // Whole groups are adjacent in the input: read them in place.
             in = xp + seg[0].group * K * cin;
           } else {
@@ -174,8 +178,8 @@ torch::Tensor PointMlpImpl::pooled_inference(const torch::Tensor& x_in, PointPoo
           const float* last = h[L - 1].data();
           for (std::size_t s = 0; s < chunk.num_segments; ++s) {
             float* o = outp + seg[s].group * cout;
-            kernels::reduce_rows(last + seg[s].begin * cout, 0, seg[s].count, cout, is_max, o);
-            if (!is_max) {
+            kernels::reduce_rows(last + seg[s].begin * cout, 0, seg[s].count, cout, take_max, o);
+            if (!take_max) {
               const float inv = 1.f / static_cast<float>(seg[s].count);
               for (int c = 0; c < cout; ++c) o[c] *= inv;
             }

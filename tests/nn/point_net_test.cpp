@@ -18,40 +18,63 @@ test::Params params_of(torch::nn::Module& m, const std::string& prefix) {
 }  // namespace
 
 TEST(LocalPointNet, ShapesAndEmptyJoints) {
-  torch::manual_seed(0);
-  LocalPointNet net(LocalPointNetOptions().hidden({16, 32, 32}).out(24));
-  net->eval();
-  const torch::Tensor pts = test::random_local_points(2, 3, 21, 10);
-  const torch::Tensor f = net(pts);
-  EXPECT_EQ(f.sizes(), (std::vector<std::int64_t>{2, 3, 21, 24}));
-  // Joint 0 has no valid point: it pools to zeros, so its feature is the output bias.
-  for (int b = 0; b < 2; ++b)
-    EXPECT_TRUE(torch::allclose(f[b][1][0], net->named_parameters()["out.bias"], 1e-6, 1e-6));
+  for (PointPool pool : {PointPool::kMaskedMean, PointPool::kMaskedMax}) {
+    torch::manual_seed(0);
+    LocalPointNet net(LocalPointNetOptions().hidden({16, 32, 32}).out(24).pool(pool));
+    net->eval();
+    const torch::Tensor pts = test::random_local_points(2, 3, 21, 10);
+    const torch::Tensor f = net(pts);
+    EXPECT_EQ(f.sizes(), (std::vector<std::int64_t>{2, 3, 21, 24}));
+    // Joint 0 has no valid point: it pools to zeros, so its feature is the output bias.
+    for (int b = 0; b < 2; ++b)
+      EXPECT_TRUE(torch::allclose(f[b][1][0], net->named_parameters()["out.bias"], 1e-6, 1e-6));
+  }
+}
+
+TEST(PointMlp, MaskedMaxIsTheMaxOverTheValidPoints) {
+  torch::manual_seed(4);
+  PointMlp mlp(PointMlpOptions(7, {16, 32}));
+  const torch::Tensor x = test::random_local_points(1, 3, 21, 200, 0.4).reshape({63, 200, 7});
+  const torch::Tensor valid = x.select(2, 6).unsqueeze(2) > 0.5;
+  // Features are ≥ 0 after the last ReLU, so zeroing the padding leaves the max of the valid.
+  const torch::Tensor dense = (mlp->forward(x) * valid).amax(1).detach();
+  EXPECT_LT((mlp->forward_pooled(x, PointPool::kMaskedMax, 6) - dense).abs().max().item<double>(),
+            1e-6);
+  EXPECT_LT((mlp->pooled_inference(x, PointPool::kMaskedMax, 6) - dense).abs().max().item<double>(),
+            1e-5);
+  // Gradients reach valid points only, and only the points that win some channel's max.
+  torch::Tensor xg = x.clone().requires_grad_(true);
+  mlp->forward_pooled(xg, PointPool::kMaskedMax, 6).sum().backward();
+  const torch::Tensor g = xg.grad().abs().sum(2);  // [63, 200]
+  EXPECT_EQ(g.masked_select(~valid.squeeze(2)).max().item<double>(), 0.0);
+  EXPECT_GT(g.masked_select(valid.squeeze(2)).max().item<double>(), 0.0);
 }
 
 TEST(LocalPointNet, PaddingPointsNeverChangeTheOutput) {
-  torch::manual_seed(1);
-  LocalPointNet net(LocalPointNetOptions().hidden({16, 32, 32}).out(24));
-  net->eval();
-  torch::Tensor pts = test::random_local_points(1, 2, 21, 12);
-  for (bool fast : {true, false}) {
-    torch::GradMode::set_enabled(!fast);
-    const torch::Tensor before = net(pts).detach();
-    // Change every padding slot's coordinates, and append more padding slots.
-    torch::Tensor changed = pts.clone();
-    const torch::Tensor pad = changed.select(-1, 6) < 0.5;
-    for (int c = 0; c < 6; ++c) changed.select(-1, c).masked_fill_(pad, 123.0 + c);
-    torch::Tensor extra = torch::randn({1, 2, 21, 5, 7}) * 10;
-    extra.select(-1, 6).zero_();
-    const torch::Tensor after = net(torch::cat({changed, extra}, 3)).detach();
-    EXPECT_TRUE(torch::allclose(before, after, 1e-5, 1e-5)) << "fast=" << fast;
-    // A valid point does change it.
-    torch::Tensor moved = pts.clone();
-    const auto idx = torch::nonzero(pts.select(-1, 6)[0][0][5] > 0.5)[0].item<std::int64_t>();
-    moved[0][0][5][idx][0] += 0.05;
-    EXPECT_FALSE(torch::allclose(before, net(moved).detach(), 1e-5, 1e-5));
+  for (PointPool pool : {PointPool::kMaskedMean, PointPool::kMaskedMax}) {
+    torch::manual_seed(1);
+    LocalPointNet net(LocalPointNetOptions().hidden({16, 32, 32}).out(24).pool(pool));
+    net->eval();
+    torch::Tensor pts = test::random_local_points(1, 2, 21, 12);
+    for (bool fast : {true, false}) {
+      torch::GradMode::set_enabled(!fast);
+      const torch::Tensor before = net(pts).detach();
+      // Change every padding slot's coordinates, and append more padding slots.
+      torch::Tensor changed = pts.clone();
+      const torch::Tensor pad = changed.select(-1, 6) < 0.5;
+      for (int c = 0; c < 6; ++c) changed.select(-1, c).masked_fill_(pad, 123.0 + c);
+      torch::Tensor extra = torch::randn({1, 2, 21, 5, 7}) * 10;
+      extra.select(-1, 6).zero_();
+      const torch::Tensor after = net(torch::cat({changed, extra}, 3)).detach();
+      EXPECT_TRUE(torch::allclose(before, after, 1e-5, 1e-5)) << "fast=" << fast;
+      // A valid point does change it.
+      torch::Tensor moved = pts.clone();
+      const auto idx = torch::nonzero(pts.select(-1, 6)[0][0][5] > 0.5)[0].item<std::int64_t>();
+      moved[0][0][5][idx][0] += 0.05;
+      EXPECT_FALSE(torch::allclose(before, net(moved).detach(), 1e-5, 1e-5));
+    }
+    torch::GradMode::set_enabled(true);
   }
-  torch::GradMode::set_enabled(true);
 }
 
 TEST(LocalPointNet, FastPathEqualsReference) {

@@ -25,9 +25,10 @@ struct JointInitConfig {
 /// LocalPointNet f_feat (shared by all joints) and the joint embedding g_embed (Eq. 7).
 struct LocalNetConfig {
   std::vector<int> hidden{64, 128, 128};  ///< point-wise widths over (xyz, normal, mask)
-  int out = 128;                          ///< Linear after the masked mean
-  std::vector<int> embed_hidden{64};      ///< g_embed hidden widths
-  int embed_out = 128;                    ///< g_embed output width
+  int out = 128;                          ///< Linear after the masked pool
+  std::string pool = "mean";  ///< masked pool over a joint's points: "mean" (authors' code), "max"
+  std::vector<int> embed_hidden{64};  ///< g_embed hidden widths
+  int embed_out = 128;                ///< g_embed output width
 };
 
 /// JointDisplacementNet (Eq. 8–11): interleaved temporal / spatial blocks.

@@ -15,9 +15,11 @@ namespace gears {
 struct LocalPointNetOptions {
   TORCH_ARG(std::vector<int>, hidden) = std::vector<int>{64, 128, 128};
   TORCH_ARG(int, out) = 128;
+  /// kMaskedMean (the authors' code) or kMaskedMax (PointNet's max-pool over the valid points).
+  TORCH_ARG(PointPool, pool) = PointPool::kMaskedMean;
 };
 
-/// Point-wise layers, masked mean over each joint's points, Linear.
+/// Point-wise layers, a masked pool over each joint's points, Linear.
 class LocalPointNetImpl : public torch::nn::Module {
  public:
   /// Channels of a local point: xyz (3), normal (3), mask (1: valid, 0: padding).

@@ -21,7 +21,14 @@ struct PointMlpOptions {
 enum class PointPool {
   kMax,         ///< max over all K points (ObjectEncoder)
   kMaskedMean,  ///< mean over the points whose mask channel is > 0.5; zeros when none is
+  kMaskedMax,   ///< max over the points whose mask channel is > 0.5; zeros when none is (the
+                ///< features are ≥ 0 after the last ReLU, so zero is the empty max)
 };
+
+/// Whether a pooling mode reads a mask channel (padded points never enter a layer).
+inline bool is_masked(PointPool pool) {
+  return pool != PointPool::kMax;
+}
 
 /// Point-wise layers, each Linear(C_in, C_out) → LayerNorm(C_out) → ReLU, shared by all points.
 class PointMlpImpl : public torch::nn::Module {
@@ -32,7 +39,7 @@ class PointMlpImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x);
 
   /// Pooled features, straightforward form (differentiable): x [G, K, C_in] → [G, C_out].
-  /// For kMaskedMean the validity of a point is x[..., mask_channel] > 0.5.
+  /// For the masked modes the validity of a point is x[..., mask_channel] > 0.5.
   torch::Tensor forward_pooled(const torch::Tensor& x, PointPool pool, int mask_channel = -1);
 
   /// Same result as forward_pooled without autograd, for inference: on the CPU the points run
