@@ -82,6 +82,7 @@ TEST(ModelConfig, EveryKeySurvivesTheJsonRoundTrip) {
   c.joint_init.dropout = 0.2;
   c.local_net.hidden = {4, 8};
   c.local_net.out = 12;
+  c.local_net.pool = "max";
   c.local_net.embed_hidden = {};
   c.local_net.embed_out = 12;
   c.displacement.enabled = false;
@@ -149,6 +150,8 @@ TEST(ModelConfig, UnknownKeyAndBadValuesAreErrors) {
   EXPECT_NE(e2.find("divisible"), std::string::npos) << e2;
   const std::string e3 = error_of(json::parse(R"({"model":{"displacement":{"mixer":"rnn"}}})"));
   EXPECT_NE(e3.find("model.displacement.mixer"), std::string::npos) << e3;
+  const std::string e5 = error_of(json::parse(R"({"model":{"local_net":{"pool":"sum"}}})"));
+  EXPECT_NE(e5.find("model.local_net.pool"), std::string::npos) << e5;
   const std::string e4 = error_of(json::parse(R"({"device":"tpu"})"));
   EXPECT_NE(e4.find("device"), std::string::npos) << e4;
   EXPECT_THROW(load_model_config("/nonexistent/config.json"), Error);
