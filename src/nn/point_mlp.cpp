@@ -39,15 +39,20 @@ torch::Tensor PointMlpImpl::forward_pooled(const torch::Tensor& x, PointPool poo
   if (pool == PointPool::kMax) return std::get<0>(forward(x).max(1));
   TORCH_CHECK(mask_channel >= 0 && mask_channel < x.size(2), "PointMlp: bad mask channel");
   // Only the valid points run through the layers (in training most slots are padding: joints
-  // away from the object find few points), then a segment sum back onto their groups.
+  // away from the object find few points), then a segment sum (or max) onto their groups.
   const std::int64_t G = x.size(0), K = x.size(1), C = x.size(2);
   const torch::Tensor valid = x.select(2, mask_channel) > 0.5;                   // [G,K]
   const torch::Tensor rows = valid.reshape({-1}).nonzero().squeeze(1);           // [P]
   const torch::Tensor h = forward(x.reshape({G * K, C}).index_select(0, rows));  // [P,C_out]
+  if (pool == PointPool::kMaskedMax) {
+    // Back into the padded layout with zeros in the padding (the features' floor), then max.
+    // (index_reduce would avoid the padded copy but warns that it is in beta.)
+    const torch::Tensor padded =
+        torch::zeros({G * K, h.size(1)}, h.options()).index_copy(0, rows, h);
+    return std::get<0>(padded.view({G, K, h.size(1)}).max(1));
+  }
   const torch::Tensor group = torch::div(rows, K, "floor");
-  const torch::Tensor zeros = torch::zeros({G, h.size(1)}, h.options());
-  if (pool == PointPool::kMaskedMax) return zeros.index_reduce(0, group, h, "amax");
-  const torch::Tensor sum = zeros.index_add(0, group, h);
+  const torch::Tensor sum = torch::zeros({G, h.size(1)}, h.options()).index_add(0, group, h);
   return sum / valid.sum(1, /*keepdim=*/true).to(h.scalar_type()).clamp_min(1.0);
 }
 
