@@ -208,6 +208,7 @@ void visit_config(V& root, ModelConfig& c) {
     r.field("init_weight", c.train.init_weight);
     r.field("disp_weight", c.train.disp_weight);
     r.field("init_noise", c.train.init_noise);
+    r.field("init_bend", c.train.init_bend);
     r.field("seed", c.train.seed);
   });
   root.section("data", [&](V& r) { r.field("use_synthetic", c.data.use_synthetic); });
@@ -299,6 +300,8 @@ void validate(const ModelConfig& c, const std::string& source) {
   positive(c.train.batch, "train.batch");
   GEARS_CHECK(c.train.init_noise >= 0 && c.train.init_noise < 0.1, source,
               ": 'train.init_noise' must be in [0, 0.1) m, got ", c.train.init_noise);
+  GEARS_CHECK(c.train.init_bend >= 0 && c.train.init_bend <= 1, source,
+              ": 'train.init_bend' must be in [0, 1] rad, got ", c.train.init_bend);
   GEARS_CHECK(c.train.lr > 0 && c.train.lr_min >= 0 && c.train.lr_min <= c.train.lr, source,
               ": need 0 <= 'train.lr_min' <= 'train.lr' and 'train.lr' > 0");
   positive(c.train.t0_epochs, "train.t0_epochs");

@@ -12,10 +12,12 @@
 #include <utility>
 
 #include "gears/core/error.hpp"
+#include "gears/core/joints.hpp"
 #include "gears/core/log.hpp"
 #include "gears/core/progress.hpp"
 #include "gears/io/atomic_file.hpp"
 #include "gears/nn/checkpoint.hpp"
+#include "gears/train/finger_bending.hpp"
 #include "gears/train/schedule.hpp"
 
 namespace fs = std::filesystem;
@@ -35,6 +37,26 @@ struct Trainer::Batch {
 };
 
 namespace {
+
+/// Each window's joints [B,T,21,3] with its fingers bent by one random set of bends, the same
+/// in all its frames (train.init_bend): σ ~ U(0, max_sigma) per window, bends ~ N(0, σ²).
+/// Draws from torch's generator, which train_epoch seeds per epoch.
+torch::Tensor bend_initial_fingers(const torch::Tensor& joints, double max_sigma) {
+  const int64_t B = joints.size(0), T = joints.size(1);
+  const torch::Tensor sigma = torch::rand({B, 1, 1}) * max_sigma;
+  const torch::Tensor bends = (torch::randn({B, kNumJoints, 3}) * sigma).contiguous();
+  torch::Tensor out = joints.detach().to(torch::kCPU, torch::kFloat).contiguous().clone();
+  float* p = out.data_ptr<float>();
+  for (int64_t b = 0; b < B; ++b) {
+    const FingerBends bend =
+        Eigen::Map<const FingerBends>(bends.data_ptr<float>() + b * kNumJoints * 3, kNumJoints, 3);
+    for (int64_t t = 0; t < T; ++t) {
+      Eigen::Map<Points> j(p + (b * T + t) * kNumJoints * 3, kNumJoints, 3);
+      j = bend_fingers(Points(j), bend);
+    }
+  }
+  return out.to(joints.device());
+}
 
 /// Mean joint distance (m) over all joints of [B,T,21,3] tensors.
 double mean_joint_error(const torch::Tensor& a, const torch::Tensor& b) {
@@ -207,6 +229,8 @@ EpochRecord Trainer::train_epoch(int epoch) {
         m_heldout.empty()
             ? on_hand
             : retarget_to_hands(heldout_init(batch), batch.pointers(), m_rest_skeleton);
+    if (m_config.train.init_bend > 0)
+      refine_input = bend_initial_fingers(refine_input, m_config.train.init_bend);
     if (m_config.train.init_noise > 0) {
       torch::Tensor noise = torch::randn_like(on_hand) * m_config.train.init_noise;
       noise.select(2, 0).zero_();  // the wrist is an input

@@ -102,6 +102,7 @@ TEST(ModelConfig, EveryKeySurvivesTheJsonRoundTrip) {
   c.train.init_weight = 0.25;
   c.train.disp_weight = 0.75;
   c.train.init_noise = 0.004;
+  c.train.init_bend = 0.15;
   c.train.seed = 42;
   c.data.use_synthetic = false;
   c.inference.refine_iterations = 2;

@@ -38,6 +38,7 @@ TEST(Trainer, ResumeContinuesBitIdentically) {
   ModelConfig c = test::tiny_train_config();
   c.joint_init.dropout = 0.1;  // the dropout stream must resume too
   c.displacement.dropout = 0.1;
+  c.train.init_bend = 0.2;  // and the finger bends drawn for the displacement net's input
   const Points rest = test::open_hand_rest();
   auto params_after = [&](const std::string& run, int epochs, bool resume) {
     TrainOptions o;

@@ -58,6 +58,11 @@ struct TrainConfig {
   /// larger than the JointInitNet makes on its own training data, as it does on unseen
   /// objects. 0: the paper's training.
   double init_noise = 0.0;
+  /// Largest σ (rad) of the finger bends (train/finger_bending.hpp) applied to the
+  /// JointInitNet's detached joints before IK, sensing and the displacement net, in training
+  /// only: each window draws σ uniformly in [0, init_bend], then one bend per joint from
+  /// N(0, σ²) per axis, the same in all its frames. 0: the paper's training.
+  double init_bend = 0.0;
   std::uint64_t seed = 0;
 };
 
