@@ -24,12 +24,14 @@ const gears::HandModel& hand() {
   return h;
 }
 
-void BM_SynthesizeGrasps(benchmark::State& state, gears::ObjectKind kind, double size) {
+void BM_SynthesizeGrasps(benchmark::State& state, gears::ObjectKind kind, double size,
+                         float sdf_pitch = 0.0f) {
   torch::set_num_threads(2);
   const gears::ProceduralObject obj = gears::make_procedural_object(kind, size, 3);
   gears::GraspSynthesisOptions o;
   o.count = 1000;  // run a fixed number of batches, keep everything that passes
   o.max_batches = 2;
+  o.sdf_pitch = sdf_pitch;  // 0: the default, extent / 32 in [2.5, 5] mm
   int accepted = 0, tried = 0, kept = 0, rej_pd = 0, rej_c = 0, rej_iv = 0, rej_sup = 0;
   double t_opt = 0, t_check = 0;
   double pd = 0, iv = 0, fingers = 0, stab = 0;
@@ -70,6 +72,11 @@ void BM_SynthesizeGrasps(benchmark::State& state, gears::ObjectKind kind, double
 }
 
 BENCHMARK_CAPTURE(BM_SynthesizeGrasps, mug_10cm, gears::ObjectKind::kMug, 0.10)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
+// The mug's walls are about one default SDF voxel thick: the same mug on a 1.5 mm grid.
+BENCHMARK_CAPTURE(BM_SynthesizeGrasps, mug_10cm_sdf_1p5mm, gears::ObjectKind::kMug, 0.10, 0.0015f)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();

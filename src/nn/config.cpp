@@ -194,6 +194,7 @@ void visit_config(V& root, ModelConfig& c) {
       r.field("heads", c.displacement.heads);
       r.field("ffn", c.displacement.ffn);
       r.field("dropout", c.displacement.dropout);
+      r.field("frame_context", c.displacement.frame_context);
     });
   });
   root.section("train", [&](V& r) {

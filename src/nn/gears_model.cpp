@@ -62,11 +62,14 @@ GearsModelImpl::GearsModelImpl(const ModelConfig& config) : m_config(config) {
                                                                  .blocks(dc.blocks)
                                                                  .dropout(dc.dropout)
                                                                  .mixer(dc.mixer)));
+    if (dc.frame_context)
+      m_frame_context = register_module(
+          "frame_context", torch::nn::Linear(m_joint_init->context_dim(), config.d_model()));
   }
 }
 
-torch::Tensor GearsModelImpl::init_forward(const torch::Tensor& cube_points,
-                                           const torch::Tensor& trajectory) {
+std::pair<torch::Tensor, torch::Tensor> GearsModelImpl::network_inputs(
+    const torch::Tensor& cube_points, const torch::Tensor& trajectory) const {
   TORCH_CHECK(cube_points.dim() == 4 && cube_points.size(3) == 6,
               "GearsModel: cube points must be [B,T,N,6], got ", cube_points.sizes());
   TORCH_CHECK(trajectory.dim() == 3 && trajectory.size(0) == cube_points.size(0) &&
@@ -76,9 +79,15 @@ torch::Tensor GearsModelImpl::init_forward(const torch::Tensor& cube_points,
   const std::int64_t B = cube_points.size(0), T = cube_points.size(1);
   // The cube spans ±1 in network units.
   const torch::Tensor cube = scale_xyz(cube_points, 2.0 / m_config.cube.side);
-  const torch::Tensor j =
-      kHandScale * m_joint_init(cube.reshape({B * T, cube_points.size(2), 6}),
-                                scale_trajectory(trajectory).reshape({B * T, trajectory.size(2)}));
+  return {cube.reshape({B * T, cube_points.size(2), 6}),
+          scale_trajectory(trajectory).reshape({B * T, trajectory.size(2)})};
+}
+
+torch::Tensor GearsModelImpl::init_forward(const torch::Tensor& cube_points,
+                                           const torch::Tensor& trajectory) {
+  const auto [cube, traj] = network_inputs(cube_points, trajectory);
+  const std::int64_t B = cube_points.size(0), T = cube_points.size(1);
+  const torch::Tensor j = kHandScale * m_joint_init(cube, traj);
   const torch::Tensor wrist = torch::zeros({B * T, 1, 3}, j.options());
   return torch::cat({wrist, j}, 1).view({B, T, kJoints, 3});
 }
@@ -117,7 +126,18 @@ torch::Tensor GearsModelImpl::refine_forward(const LocalSensing& sensing,
   } else {
     f = torch::zeros({B, T, kJoints, m_config.local_net.out}, e.options());
   }
-  torch::Tensor d = kDisplacementScale * m_displacement(torch::cat({f, e}, -1), R);  // Eq. 11
+  torch::Tensor x = torch::cat({f, e}, -1);
+  if (m_frame_context) {
+    TORCH_CHECK(sensing.cube.defined() && sensing.trajectory.defined() &&
+                    sensing.cube.size(0) == B && sensing.cube.size(1) == T,
+                "GearsModel: displacement.frame_context needs the frames' cube points and "
+                "trajectory features in the sensing (sense_locally sets them)");
+    const auto [cube, traj] = network_inputs(sensing.cube, sensing.trajectory);
+    // Detached: the JointInitNet learns from L_init alone, as without the context.
+    const torch::Tensor context = m_joint_init->context(cube, traj).detach().view({B, T, -1});
+    x = x + m_frame_context(context).unsqueeze(2);
+  }
+  torch::Tensor d = kDisplacementScale * m_displacement(x, R);  // Eq. 11
   // The wrist is an input, not a prediction: its displacement is zero.
   torch::Tensor keep = torch::ones({kJoints, 1}, d.options());
   keep[0] = 0;

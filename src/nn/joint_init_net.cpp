@@ -41,6 +41,12 @@ JointInitNetImpl::JointInitNetImpl(const JointInitNetOptions& options) : m_optio
 
 torch::Tensor JointInitNetImpl::forward(const torch::Tensor& cube_points,
                                         const torch::Tensor& trajectory) {
+  const torch::Tensor out = m_head->forward(context(cube_points, trajectory));
+  return out.view({-1, m_options.num_joints(), 3});
+}
+
+torch::Tensor JointInitNetImpl::context(const torch::Tensor& cube_points,
+                                        const torch::Tensor& trajectory) {
   TORCH_CHECK(trajectory.dim() == 2 && trajectory.size(1) == m_options.trajectory_dim(),
               "JointInitNet expects trajectory features [B,", m_options.trajectory_dim(), "], got ",
               trajectory.sizes());
@@ -48,8 +54,7 @@ torch::Tensor JointInitNetImpl::forward(const torch::Tensor& cube_points,
               "JointInitNet: cube points and trajectory disagree on the batch: ",
               cube_points.sizes(), " vs ", trajectory.sizes());
   const torch::Tensor feature = m_encoder(cube_points);  // [B, 64]
-  const torch::Tensor out = m_head->forward(torch::cat({feature, trajectory}, 1));
-  return out.view({-1, m_options.num_joints(), 3});
+  return torch::cat({feature, trajectory}, 1);
 }
 
 }  // namespace gears

@@ -192,6 +192,10 @@ LocalSensing sense_locally(const torch::Tensor& joints_in,
     }
   });
   if (sense_points) s.points = s.points.to(device);
+  if (config.displacement.frame_context) {
+    s.cube = stack_cube(windows).narrow(1, 0, T).to(device);
+    s.trajectory = stack_trajectory(windows).narrow(1, 0, T).to(device);
+  }
   s.rotations = s.rotations.to(device);
   s.origins = s.origins.to(device);
   return s;

@@ -91,6 +91,7 @@ TEST(ModelConfig, EveryKeySurvivesTheJsonRoundTrip) {
   c.displacement.heads = 3;
   c.displacement.ffn = 10;
   c.displacement.dropout = 0.3;
+  c.displacement.frame_context = true;
   c.train.window = 11;
   c.train.stride = 4;
   c.train.batch = 3;

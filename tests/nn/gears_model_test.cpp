@@ -117,6 +117,36 @@ TEST(GearsModel, AblationsRunWithTheRightShapes) {
   }
 }
 
+TEST(GearsModel, FrameContextFeedsTheFramesInputsToTheRefinement) {
+  torch::manual_seed(8);
+  ModelConfig c = test::tiny_config();
+  c.displacement.frame_context = true;
+  GearsModel model(c);
+  model->eval();
+  Inputs in = random_inputs(c, 2, 4);
+  torch::NoGradGuard guard;
+  const torch::Tensor init = model->init_forward(in.cube, in.traj);
+  // Without the frames' inputs in the sensing it says what is missing.
+  try {
+    model->refine_forward(in.sensing, init);
+    ADD_FAILURE() << "no error without the cube in the sensing";
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_context"), std::string::npos) << e.what();
+  }
+  in.sensing.cube = in.cube;
+  in.sensing.trajectory = in.traj;
+  const torch::Tensor refined = model->refine_forward(in.sensing, init);
+  // Same joints and local points, another trajectory in frame 2 of window 0: only that frame's
+  // tokens change before the attention, so the refinement changes.
+  LocalSensing other = in.sensing;
+  other.trajectory = in.traj.clone();
+  other.trajectory[0][2] += 1.0;
+  const torch::Tensor moved = model->refine_forward(other, init);
+  EXPECT_GT((moved - refined).abs().max().item<double>(), 1e-5);
+  EXPECT_TRUE(torch::equal(moved[1], refined[1]));  // window 1 is untouched
+  EXPECT_TRUE(model->named_parameters().contains("frame_context.weight"));
+}
+
 TEST(GearsModel, InitJointsAreDetachedBeforeRefinement) {
   torch::manual_seed(7);
   const ModelConfig c = test::tiny_config();

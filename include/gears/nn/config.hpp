@@ -39,6 +39,10 @@ struct DisplacementConfig {
   int heads = 4;
   int ffn = 512;
   double dropout = 0.1;
+  /// Not in the paper: every joint's token also gets its frame's JointInitNet input (object
+  /// feature ⊕ trajectory feature, detached), through a Linear added to X, so the refinement
+  /// sees the object beyond the joint-local balls.
+  bool frame_context = false;
 };
 
 /// Training hyper-parameters (DESIGN §5); read by the trainer, carried with the model.

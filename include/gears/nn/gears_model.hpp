@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include <functional>
+#include <utility>
 
 #include "gears/nn/config.hpp"
 #include "gears/nn/joint_displacement_net.hpp"
@@ -21,6 +22,9 @@ struct LocalSensing {
       points;  ///< [B,T,J,K,7] xyz, normal (in T_k, Eq. 6), mask; may be undefined if r = 0
   torch::Tensor rotations;  ///< [B,T,J,3,3] global rotation of each template frame T_k (Eq. 4)
   torch::Tensor origins;    ///< [B,T,J,3] origin of each T_k; T_k⁻¹ j_k = Rᵀ(j_k − origin)
+  /// The frames' JointInitNet inputs, [B,T,N,6] and [B,T,F]; needed (and set by
+  /// sense_locally) only with config.displacement.frame_context.
+  torch::Tensor cube, trajectory;
 };
 
 /// Calls IK + the joint-local sensor on detached initial joints [B,T,21,3].
@@ -83,6 +87,12 @@ class GearsModelImpl : public torch::nn::Module {
   LocalPointNet m_local_net{nullptr};
   JointEmbedding m_embed{nullptr};
   JointDisplacementNet m_displacement{nullptr};
+  torch::nn::Linear m_frame_context{nullptr};  ///< displacement.frame_context: context → d
+
+  /// [B,T,N,6] cube points and [B,T,F] trajectory features → the JointInitNet's inputs in
+  /// network units, [B·T,N,6] and [B·T,F].
+  std::pair<torch::Tensor, torch::Tensor> network_inputs(const torch::Tensor& cube_points,
+                                                         const torch::Tensor& trajectory) const;
 };
 TORCH_MODULE(GearsModel);
 

@@ -27,6 +27,9 @@ class JointInitNetImpl : public torch::nn::Module {
   /// cube_points: [B, N, 6]; trajectory: [B, trajectory_dim] → joints [B, 20, 3] relative to
   /// the wrist, in the wrist frame (j_init of Eq. 2). B is any batch (frames of many windows).
   torch::Tensor forward(const torch::Tensor& cube_points, const torch::Tensor& trajectory);
+  /// The head's input, PointNet(cube points) ⊕ trajectory: [B, context_dim()].
+  torch::Tensor context(const torch::Tensor& cube_points, const torch::Tensor& trajectory);
+  int context_dim() const { return m_options.encoder().out() + m_options.trajectory_dim(); }
 
  private:
   JointInitNetOptions m_options;
