@@ -132,9 +132,14 @@ torch::Tensor GearsModelImpl::refine_forward(const LocalSensing& sensing,
                     sensing.cube.size(0) == B && sensing.cube.size(1) == T,
                 "GearsModel: displacement.frame_context needs the frames' cube points and "
                 "trajectory features in the sensing (sense_locally sets them)");
-    const auto [cube, traj] = network_inputs(sensing.cube, sensing.trajectory);
-    // Detached: the JointInitNet learns from L_init alone, as without the context.
-    const torch::Tensor context = m_joint_init->context(cube, traj).detach().view({B, T, -1});
+    // Without gradients: the JointInitNet learns from L_init alone, as without the context,
+    // so its encoder needs no graph here.
+    torch::Tensor context;
+    {
+      torch::NoGradGuard no_grad;
+      const auto [cube, traj] = network_inputs(sensing.cube, sensing.trajectory);
+      context = m_joint_init->context(cube, traj).view({B, T, -1});
+    }
     x = x + m_frame_context(context).unsqueeze(2);
   }
   torch::Tensor d = kDisplacementScale * m_displacement(x, R);  // Eq. 11

@@ -147,6 +147,26 @@ TEST(GearsModel, FrameContextFeedsTheFramesInputsToTheRefinement) {
   EXPECT_TRUE(model->named_parameters().contains("frame_context.weight"));
 }
 
+TEST(GearsModel, FrameContextTrainsOnlyTheDisplacementSide) {
+  torch::manual_seed(9);
+  ModelConfig c = test::tiny_config();
+  c.displacement.frame_context = true;
+  GearsModel model(c);
+  Inputs in = random_inputs(c, 1, 4);
+  in.sensing.cube = in.cube;
+  in.sensing.trajectory = in.traj;
+  const torch::Tensor init = model->init_forward(in.cube, in.traj).detach();
+  model->refine_forward(in.sensing, init).pow(2).sum().backward();
+  for (const auto& kv : model->named_parameters()) {
+    const bool has_grad =
+        kv.value().grad().defined() && kv.value().grad().abs().sum().item<double>() > 0;
+    if (kv.key().rfind("joint_init.", 0) == 0)
+      EXPECT_FALSE(has_grad) << kv.key();
+    else if (kv.key() == "frame_context.weight")
+      EXPECT_TRUE(has_grad) << kv.key();
+  }
+}
+
 TEST(GearsModel, InitJointsAreDetachedBeforeRefinement) {
   torch::manual_seed(7);
   const ModelConfig c = test::tiny_config();
