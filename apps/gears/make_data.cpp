@@ -21,6 +21,7 @@ struct MakeDataArgs {
   std::string shard;
   std::string unit = "m";
   std::vector<std::string> merge;
+  std::vector<double> transfer_scale;
   double max_iv_cm3 = 2.0;
   bool no_left = false;
   bool no_table = false;
@@ -59,6 +60,13 @@ void run(MakeDataArgs& a) {
     }
   }
   if (!a.shard.empty()) parse_shard(a.shard, o.shard_index, o.shard_count);
+  if (!a.transfer_scale.empty()) {
+    GEARS_CHECK(a.transfer_scale.size() == 2,
+                "make-data: --transfer-scale takes MIN,MAX (e.g. 0.8,1.25), got ",
+                a.transfer_scale.size(), " values");
+    o.transfer_min_scale = a.transfer_scale[0];
+    o.transfer_max_scale = a.transfer_scale[1];
+  }
   o.unit = parse_length_unit(a.unit);
   o.left_hands = !a.no_left;
   o.sequence.table_check = !a.no_table;
@@ -93,6 +101,12 @@ void add_make_data_command(CLI::App& app) {
   cmd->add_option("--grasps-per-object", o.grasps_per_object,
                   "grasps synthesised per object (static files: 0 = all)")
       ->capture_default_str();
+  cmd->add_option("--size-transfers", o.size_transfers,
+                  "resized copies of each training object, its grasps carried over (paper §4.1)")
+      ->capture_default_str();
+  cmd->add_option("--transfer-scale", a.transfer_scale,
+                  "MIN,MAX of the copies' scales, drawn log-uniformly (default 0.8,1.25)")
+      ->delimiter(',');
   cmd->add_option("--sequences-per-grasp", o.sequences_per_grasp, "reaches per grasp")
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "random seed; same seed, same bytes")->capture_default_str();

@@ -55,6 +55,8 @@ Dataset Dataset::open(const std::string& dir) {
     obj.kind = get_or<std::string>(o, "kind", "", w);
     obj.size = get_or<double>(o, "size", 0.0, w);
     obj.seed = get_or<uint64_t>(o, "seed", 0, w);
+    obj.transfer_of = get_or<std::string>(o, "transfer_of", "", w);
+    obj.scale = get_or<double>(o, "scale", 0.0, w);
     const auto& sp = dataset_splits();
     GEARS_CHECK(std::find(sp.begin(), sp.end(), obj.split) != sp.end(), w, ": split '", obj.split,
                 "' is not train, val or test");

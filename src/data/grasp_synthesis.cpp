@@ -286,6 +286,72 @@ float grasp_distance(const HandModel& hand, const StaticGrasp& a, const StaticGr
   return (ja - jb).rowwise().norm().mean();
 }
 
+namespace detail {
+
+namespace {
+
+float sdf_pitch_for(const TriangleMesh& object, const GraspSynthesisOptions& options) {
+  const float extent = object.extent().maxCoeff();
+  return options.sdf_pitch > 0 ? options.sdf_pitch : std::clamp(extent / 32.0f, 0.0025f, 0.005f);
+}
+
+}  // namespace
+
+GraspScene::GraspScene(const HandModel& hand_, const TriangleMesh& object,
+                       const GraspSynthesisOptions& options_)
+    : hand(hand_),
+      options(options_),
+      info(analyse_hand(hand_, options_.sample_vertices)),
+      query(object),
+      extent(object.extent().maxCoeff()),
+      support_z(options_.support_plane ? support_plane_z(object)
+                                       : -std::numeric_limits<float>::infinity()),
+      grid(SdfGrid::build(query, sdf_pitch_for(object, options_), 0.01f)),
+      optimizer(hand_, info, grid, options_, support_z),
+      m_reach_pose(mean_hand_pose(hand_)) {}
+
+bool GraspScene::accept(StaticGrasp& g, GraspSynthesisStats& st, Points* joints) const {
+  const PosedHand posed = pose_hand(hand, grasp_hand_pose(g));
+  const GraspQuality q = measure_grasp(query, TriangleMesh(posed.verts, hand.faces),
+                                       info.vertex_finger, options.quality, &options.acceptance);
+  if (!options.acceptance.accepts(q)) {
+    if (q.penetration_depth >= options.acceptance.max_penetration_depth)
+      ++st.rejected_penetration;
+    else if (!options.acceptance.accepts_contacts(q.contact_fingers))
+      ++st.rejected_contacts;
+    else
+      ++st.rejected_volume;
+    return false;
+  }
+  if (posed.verts.col(2).minCoeff() < support_z + options.support_clearance ||
+      reach_start_lowest(hand, g, m_reach_pose, options.reach_distance) <
+          support_z + options.support_clearance) {
+    ++st.rejected_support;
+    return false;
+  }
+  ++st.accepted;
+  g.penetration_depth = q.penetration_depth;
+  g.intersection_volume = q.intersection_volume;
+  g.contact_fingers = q.contact_fingers;
+  g.stability = q.stability;
+  if (joints) *joints = posed.joints;
+  return true;
+}
+
+StaticGrasp grasp_of(const GraspResult& result, const GraspInit& init, const std::string& object,
+                     const std::string& side) {
+  StaticGrasp g;
+  g.object = object;
+  g.side = side;
+  g.betas = init.betas;
+  g.orient = result.orient;
+  g.pose = result.pose;
+  g.transl = result.transl;
+  return g;
+}
+
+}  // namespace detail
+
 std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const TriangleMesh& object,
                                            const std::string& name,
                                            const GraspSynthesisOptions& options, uint64_t seed,
@@ -303,17 +369,7 @@ std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const Triangle
   if (options.count == 0) return kept;
   torch::manual_seed(seed);
 
-  const detail::GraspHandInfo info = detail::analyse_hand(hand, options.sample_vertices);
-  const MeshQuery query(object);
-  const float extent = object.extent().maxCoeff();
-  const float pitch =
-      options.sdf_pitch > 0 ? options.sdf_pitch : std::clamp(extent / 32.0f, 0.0025f, 0.005f);
-  const SdfGrid grid = SdfGrid::build(query, pitch, 0.01f);
-  const float support_z =
-      options.support_plane ? support_plane_z(object) : -std::numeric_limits<float>::infinity();
-  detail::GraspOptimizer optimizer(hand, info, grid, options, support_z);
-
-  const Eigen::VectorXf reach_pose = mean_hand_pose(hand);
+  detail::GraspScene scene(hand, object, options);
   const SurfaceSamples surface = sample_surface(object, 4096, seed);
   std::vector<int> usable;
   for (int i = 0; i < surface.points.rows(); ++i)
@@ -332,57 +388,28 @@ std::vector<StaticGrasp> synthesize_grasps(const HandModel& hand, const Triangle
     std::vector<char> precision(inits.size());
     for (size_t i = 0; i < inits.size(); ++i) {
       bool p = false;
-      inits[i] =
-          sample_supported_init(hand, info, surface, usable, options, extent, support_z, rng, p);
+      inits[i] = sample_supported_init(hand, scene.info, surface, usable, options, scene.extent,
+                                       scene.support_z, rng, p);
       precision[i] = p;
     }
     const auto t0 = Clock::now();
-    const std::vector<detail::GraspResult> results = optimizer.run(inits);
+    const std::vector<detail::GraspResult> results = scene.optimizer.run(inits);
     const auto t1 = Clock::now();
     for (size_t i = 0; i < results.size() && static_cast<int>(kept.size()) < options.count; ++i) {
       ++st.tried;
-      StaticGrasp g;
-      g.object = name;
-      g.side = hand.side;
-      g.betas = inits[i].betas;
-      g.orient = results[i].orient;
-      g.pose = results[i].pose;
-      g.transl = results[i].transl;
+      StaticGrasp g = detail::grasp_of(results[i], inits[i], name, hand.side);
       g.type = precision[i] ? "precision" : "power";
-      const PosedHand posed = pose_hand(hand, grasp_hand_pose(g));
-      const GraspQuality q =
-          measure_grasp(query, TriangleMesh(posed.verts, hand.faces), info.vertex_finger,
-                        options.quality, &options.acceptance);
-      if (!options.acceptance.accepts(q)) {
-        if (q.penetration_depth >= options.acceptance.max_penetration_depth)
-          ++st.rejected_penetration;
-        else if (!options.acceptance.accepts_contacts(q.contact_fingers))
-          ++st.rejected_contacts;
-        else
-          ++st.rejected_volume;
-        continue;
-      }
-      if (posed.verts.col(2).minCoeff() < support_z + options.support_clearance ||
-          reach_start_lowest(hand, g, reach_pose, options.reach_distance) <
-              support_z + options.support_clearance) {
-        ++st.rejected_support;
-        continue;
-      }
-      ++st.accepted;
+      Points joints;
+      if (!scene.accept(g, st, &joints)) continue;
       bool duplicate = false;
       for (const Points& j : kept_joints)
-        duplicate =
-            duplicate || (j - posed.joints).rowwise().norm().mean() < options.dedup_distance;
+        duplicate = duplicate || (j - joints).rowwise().norm().mean() < options.dedup_distance;
       if (duplicate) {
         ++st.duplicates;
         continue;
       }
-      g.penetration_depth = q.penetration_depth;
-      g.intersection_volume = q.intersection_volume;
-      g.contact_fingers = q.contact_fingers;
-      g.stability = q.stability;
       kept.push_back(std::move(g));
-      kept_joints.push_back(posed.joints);
+      kept_joints.push_back(joints);
     }
     st.optimise_seconds += std::chrono::duration<double>(t1 - t0).count();
     st.check_seconds += std::chrono::duration<double>(Clock::now() - t1).count();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gears/data/grasp_synthesis.hpp"
+#include "gears/geometry/mesh_query.hpp"
 #include "gears/geometry/sdf_grid.hpp"
 
 namespace gears::detail {
@@ -61,6 +62,37 @@ class GraspOptimizer {
  private:
   struct Impl;
   std::unique_ptr<Impl> m_impl;
+};
+
+/// The grasp an optimised candidate ended in (hand parameters only; no quality yet).
+StaticGrasp grasp_of(const GraspResult& result, const GraspInit& init, const std::string& object,
+                     const std::string& side);
+
+/// One object made ready for grasp optimisation, and the acceptance rule of its results:
+/// what synthesize_grasps and transfer_grasps share.
+class GraspScene {
+ public:
+  /// Analyses `hand` (a right hand), builds `object`'s SDF grid (options.sdf_pitch, else
+  /// extent / 32 in [2.5, 5] mm) and the optimiser. `object` must outlive the scene.
+  GraspScene(const HandModel& hand, const TriangleMesh& object,
+             const GraspSynthesisOptions& options);
+
+  /// Measures `g` (hand parameters set) on the final hand mesh and applies options.acceptance
+  /// and the support-plane rules; counts a rejection's reason in `st`. An accepted grasp gets
+  /// its quality figures and, when `joints` is given, its 21 joints.
+  bool accept(StaticGrasp& g, GraspSynthesisStats& st, Points* joints = nullptr) const;
+
+  const HandModel& hand;
+  const GraspSynthesisOptions& options;
+  const GraspHandInfo info;
+  const MeshQuery query;
+  const float extent;     ///< largest side of the object's bounding box, m
+  const float support_z;  ///< the support plane (−∞: none)
+  const SdfGrid grid;
+  GraspOptimizer optimizer;
+
+ private:
+  Eigen::VectorXf m_reach_pose;
 };
 
 }  // namespace gears::detail

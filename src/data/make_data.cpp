@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
+#include <map>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -19,6 +20,7 @@
 #include "gears/core/paths.hpp"
 #include "gears/core/progress.hpp"
 #include "gears/data/dataset.hpp"
+#include "gears/data/grasp_transfer.hpp"
 #include "gears/data/mirror.hpp"
 #include "gears/data/object_mesh.hpp"
 #include "gears/hand/open_hand.hpp"
@@ -39,6 +41,7 @@ enum : uint64_t {
   kStreamSplit = 4,
   kStreamGrasps = 5,
   kStreamSequence = 6,
+  kStreamTransfer = 7,
 };
 
 using Clock = std::chrono::steady_clock;
@@ -52,6 +55,7 @@ struct PlannedObject {
   DatasetObject meta;
   std::string file;  ///< mesh file (folder import) or static grasp file
   bool from_static = false;
+  int transfer_of = -1;  ///< a resized copy (size_transfers): the plan index of its source
 };
 
 std::string shard_name(int k) {
@@ -110,6 +114,32 @@ std::vector<ObjectKind> procedural_kinds(const MakeDataOptions& o) {
     }
   }
   return out;
+}
+
+/// Appends o.size_transfers resized copies of every training object (after all the others,
+/// so that the sources' seeds, and so their clips, do not change).
+void add_resized_copies(const MakeDataOptions& o, std::vector<PlannedObject>& plan) {
+  const int n = static_cast<int>(plan.size());
+  const double lo = std::log(o.transfer_min_scale), hi = std::log(o.transfer_max_scale);
+  for (int i = 0; i < n; ++i) {
+    if (plan[static_cast<size_t>(i)].meta.split != "train") continue;
+    for (int k = 0; k < o.size_transfers; ++k) {
+      PlannedObject c;
+      const DatasetObject& src = plan[static_cast<size_t>(i)].meta;
+      detail::DataRng rng(
+          detail::derive_seed(o.seed, kStreamTransfer, (static_cast<uint64_t>(i) << 8) | k));
+      const double scale = std::round(std::exp(lo + (hi - lo) * rng.uniform()) * 1e4) / 1e4;
+      c.transfer_of = i;
+      c.meta.name = src.name + "-t" + std::to_string(k);
+      c.meta.split = src.split;
+      c.meta.source = "transfer";
+      c.meta.kind = src.kind;
+      c.meta.size = std::round(src.size * scale * 1e4) / 1e4;
+      c.meta.transfer_of = src.name;
+      c.meta.scale = scale;
+      plan.push_back(c);
+    }
+  }
 }
 
 std::vector<PlannedObject> plan_objects(const MakeDataOptions& o) {
@@ -182,7 +212,11 @@ std::vector<PlannedObject> plan_objects(const MakeDataOptions& o) {
     PlannedObject& p = plan[static_cast<size_t>(order[static_cast<size_t>(r)])];
     p.meta.split = r < n_test ? "test" : r < n_test + n_val ? "val" : "train";
   }
+  add_resized_copies(o, plan);
+  std::set<std::string> names;
   for (PlannedObject& p : plan) {
+    GEARS_CHECK(names.insert(p.meta.name).second, "make-data: two objects are named '", p.meta.name,
+                "' (a resized copy is named <object>-t<k>); rename the mesh file");
     p.meta.mesh = "objects/" + p.meta.name + ".obj";
     if (o.left_hands) p.meta.mesh_mirrored = "objects/" + p.meta.name + ".mirror.obj";
   }
@@ -235,7 +269,11 @@ json object_json(const DatasetObject& o) {
   if (!o.kind.empty()) {
     j["kind"] = o.kind;
     j["size"] = o.size;
-    j["seed"] = o.seed;
+    if (o.transfer_of.empty()) j["seed"] = o.seed;
+  }
+  if (!o.transfer_of.empty()) {
+    j["transfer_of"] = o.transfer_of;
+    j["scale"] = o.scale;
   }
   return j;
 }
@@ -261,6 +299,10 @@ json make_manifest(const Run& r) {
                    {"sequence", sequence_options_json(o.sequence)},
                    {"grasp", grasp_options_json(o.grasp)},
                    {"grasp_source", o.grasp_source ? "custom" : "synthesize_grasps"}};
+  if (o.size_transfers > 0)
+    settings["size_transfers"] = {{"copies", o.size_transfers},
+                                  {"min_scale", o.transfer_min_scale},
+                                  {"max_scale", o.transfer_max_scale}};
   if (o.num_objects > 0) {
     json kinds = json::array();
     for (ObjectKind k : procedural_kinds(o)) kinds.push_back(object_kind_name(k));
@@ -411,6 +453,16 @@ void finish_manifest(const std::string& dir, json manifest) {
   save_json((fs::path(dir) / "dataset.json").string(), manifest);
 }
 
+/// Grasp synthesis settings of a run: o.grasp with its count, and the reach distance its
+/// sequences start from (which must clear the table too).
+GraspSynthesisOptions grasp_options(const MakeDataOptions& o) {
+  GraspSynthesisOptions go = o.grasp;
+  go.count = o.grasps_per_object;
+  go.reach_distance = static_cast<float>((o.sequence.approach_frames - 1) * o.sequence.reach_speed /
+                                         o.sequence.fps);
+  return go;
+}
+
 /// Makes one shard: meshes of its objects, grasps, sequences, then index.json.
 void make_shard(Run& r, int k, MakeDataSummary& sum, ProgressBar* bar) {
   const MakeDataOptions& o = r.o;
@@ -420,14 +472,26 @@ void make_shard(Run& r, int k, MakeDataSummary& sum, ProgressBar* bar) {
   fs::create_directories(dir);
   json entries = json::array(), quality = json::array(), rejected = json::object();
   int grasps_total = 0, candidates = 0, attempted = 0, accepted = 0;
+  // The training objects' meshes and grasps, for their resized copies later in the shard.
+  std::map<int, std::pair<TriangleMesh, std::vector<StaticGrasp>>> sources;
   for (int oi : r.shards[static_cast<size_t>(k)]) {
     const PlannedObject& p = r.plan[static_cast<size_t>(oi)];
     const std::string& name = p.meta.name;
     StaticGraspFile sg;
-    TriangleMesh mesh = load_object_mesh(r, p, &sg);
+    TriangleMesh mesh;
     std::vector<StaticGrasp> grasps;
     auto t0 = Clock::now();
-    if (p.from_static) {
+    if (p.transfer_of >= 0) {
+      const auto& [from_mesh, from_grasps] = sources.at(p.transfer_of);
+      GraspSynthesisStats gs;
+      GraspTransfer t = transfer_grasps(
+          r.right, from_grasps, from_mesh, static_cast<float>(p.meta.scale), name, grasp_options(o),
+          detail::derive_seed(o.seed, kStreamGrasps, static_cast<uint64_t>(oi)), &gs);
+      mesh = std::move(t.object);
+      grasps = std::move(t.grasps);
+      candidates += gs.tried;
+    } else if (p.from_static) {
+      mesh = load_object_mesh(r, p, &sg);
       grasps = sg.grasps;
       if (!grasps.empty() && grasps.front().side == "left") {
         // A left grasp of O is a right grasp of O mirrored: keep gears' right-hand pipeline.
@@ -438,20 +502,17 @@ void make_shard(Run& r, int k, MakeDataSummary& sum, ProgressBar* bar) {
         grasps.resize(static_cast<size_t>(o.grasps_per_object));
       for (StaticGrasp& g : grasps) g.object = name;
     } else {
+      mesh = load_object_mesh(r, p, &sg);
       GraspSynthesisStats gs;
       const uint64_t gseed = detail::derive_seed(o.seed, kStreamGrasps, static_cast<uint64_t>(oi));
-      if (o.grasp_source) {
+      if (o.grasp_source)
         grasps = o.grasp_source(r.right, mesh, name, o.grasps_per_object, gseed, &gs);
-      } else {
-        GraspSynthesisOptions go = o.grasp;
-        go.count = o.grasps_per_object;
-        // The reach these grasps' sequences start from must clear the table too.
-        go.reach_distance = static_cast<float>((o.sequence.approach_frames - 1) *
-                                               o.sequence.reach_speed / o.sequence.fps);
-        grasps = synthesize_grasps(r.right, mesh, name, go, gseed, {}, &gs);
-      }
+      else
+        grasps = synthesize_grasps(r.right, mesh, name, grasp_options(o), gseed, {}, &gs);
       candidates += gs.tried;
     }
+    if (o.size_transfers > 0 && p.transfer_of < 0 && p.meta.split == "train")
+      sources[oi] = {mesh, grasps};
     sum.grasp_seconds += since(t0);
     t0 = Clock::now();
     write_mesh((out / p.meta.mesh).string(), mesh.vertices, mesh.faces);
@@ -575,6 +636,11 @@ void MakeDataOptions::validate() const {
               "make-data: --kinds selects procedural objects; give --objects N");
   (void)procedural_kinds(*this);
   GEARS_CHECK(grasp.betas_std >= 0, "make-data: --betas-std must be ≥ 0, got ", grasp.betas_std);
+  GEARS_CHECK(size_transfers >= 0 && size_transfers < 256,
+              "make-data: --size-transfers must be in [0, 255], got ", size_transfers);
+  GEARS_CHECK(transfer_min_scale > 0 && transfer_max_scale >= transfer_min_scale,
+              "make-data: --transfer-scale needs 0 < min ≤ max, got ", transfer_min_scale, ",",
+              transfer_max_scale);
   sequence.validate();
 }
 
@@ -614,12 +680,23 @@ MakeDataSummary make_data(const MakeDataOptions& options) {
   r.right = load_right_hand(options, r.hand_source);
   r.left = r.right.mirrored();
   r.plan = plan_objects(options);
-  const int n = static_cast<int>(r.plan.size());
+  // Shards of objects_per_shard objects, each with its resized copies (a copy needs its
+  // source's grasps).
+  int n = 0;
+  while (n < static_cast<int>(r.plan.size()) && r.plan[static_cast<size_t>(n)].transfer_of < 0) ++n;
+  std::vector<int> shard_of(static_cast<size_t>(n));
   for (int i = 0; i < n; i += options.objects_per_shard) {
     std::vector<int> ids;
-    for (int j = i; j < std::min(n, i + options.objects_per_shard); ++j) ids.push_back(j);
+    for (int j = i; j < std::min(n, i + options.objects_per_shard); ++j) {
+      ids.push_back(j);
+      shard_of[static_cast<size_t>(j)] = static_cast<int>(r.shards.size());
+    }
     r.shards.push_back(ids);
   }
+  for (int j = n; j < static_cast<int>(r.plan.size()); ++j)
+    r.shards[static_cast<size_t>(
+                 shard_of[static_cast<size_t>(r.plan[static_cast<size_t>(j)].transfer_of)])]
+        .push_back(j);
   r.manifest = make_manifest(r);
   if (options.shard_count > 1)
     r.manifest["job"] = {{"index", options.shard_index}, {"count", options.shard_count}};

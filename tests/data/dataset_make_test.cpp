@@ -15,8 +15,10 @@
 #include "gears/core/rotation.hpp"
 #include "gears/data/dataset.hpp"
 #include "gears/data/grasp_quality.hpp"
+#include "gears/data/grasp_transfer.hpp"
 #include "gears/data/make_data.hpp"
 #include "gears/geometry/mesh_query.hpp"
+#include "gears/io/json.hpp"
 #include "gears/io/mesh_io.hpp"
 #include "gears/io/sequence_io.hpp"
 
@@ -375,4 +377,81 @@ TEST(DatasetMake, HandShapesVaryAndAreTheGraspsOwn) {
   ASSERT_EQ(right_betas.size(), 2u);
   EXPECT_GT((right_betas[0] - right_betas[1]).norm(), 0.1f);
   EXPECT_EQ(left_betas, right_betas);
+}
+
+TEST(DatasetMake, SizeTransfersAddResizedTrainingCopiesAndLeaveTheRestAlone) {
+  const fs::path plain = temp_dir("transfer_plain"), with = temp_dir("transfer_with");
+  MakeDataOptions o = small_options(plain);
+  o.num_objects = 3;  // one per split
+  o.objects_per_shard = 2;
+  o.grasp.stage1_steps = 5;  // the transfer's optimiser: a few steps are enough to test it
+  o.grasp.stage2_steps = 10;
+  // The cheap grasps hover over the top: let their transfers pass so that copies get clips.
+  o.grasp.acceptance.max_penetration_depth = 1.0f;
+  o.grasp.acceptance.max_intersection_volume = 1.0f;
+  o.grasp.acceptance.min_contact_fingers = 0;
+  o.grasp.acceptance.require_thumb = false;
+  make_data(o);
+  o.output = with.string();
+  o.size_transfers = 2;
+  o.transfer_min_scale = 0.7;
+  o.transfer_max_scale = 1.3;
+  const MakeDataSummary s = make_data(o);
+  EXPECT_EQ(s.objects, 5);
+
+  const Dataset d = Dataset::open(with.string());
+  const nlohmann::json manifest = load_json((with / "dataset.json").string());
+  std::map<std::string, std::string> shard_of;
+  for (const auto& sh : manifest["shards"])
+    for (const auto& n : sh["objects"]) shard_of[n.get<std::string>()] = sh["name"];
+  int copies = 0;
+  std::set<double> scales;
+  for (const DatasetObject& ob : d.objects()) {
+    if (ob.transfer_of.empty()) continue;
+    ++copies;
+    const DatasetObject& src = d.object(ob.transfer_of);
+    EXPECT_EQ(src.split, "train");  // only training objects are copied
+    EXPECT_EQ(ob.split, "train");
+    EXPECT_EQ(ob.source, "transfer");
+    EXPECT_EQ(shard_of[ob.name], shard_of[src.name]) << "a copy needs its source's grasps";
+    EXPECT_GE(ob.scale, 0.7);
+    EXPECT_LE(ob.scale, 1.3);
+    scales.insert(ob.scale);
+    // The copy's mesh is its source's, scaled about the bottom centre.
+    const auto mesh_of = [&](const DatasetObject& x) {
+      const MeshData md = read_mesh((with / x.mesh).string());
+      return TriangleMesh(md.vertices, md.faces);
+    };
+    const TriangleMesh expected = scale_object(mesh_of(src), static_cast<float>(ob.scale));
+    EXPECT_LT((mesh_of(ob).vertices - expected.vertices).cwiseAbs().maxCoeff(), 1e-5f);
+  }
+  EXPECT_EQ(copies, 2);
+  EXPECT_EQ(scales.size(), 2u);
+  // The transferred grasps were optimised: their tries are counted.
+  EXPECT_GE(s.grasp_candidates, 2 * 3 * 2 + 2 * 2);
+  // Everything the plain run made is byte-identical; the copies only add files.
+  const auto a = folder_bytes(plain), b = folder_bytes(with);
+  for (const auto& [k, v] : a) {
+    if (k == "dataset.json" || k.find("index.json") != std::string::npos) continue;
+    ASSERT_TRUE(b.count(k)) << k;
+    EXPECT_TRUE(b.at(k) == v) << k << " differs";
+  }
+  // The copies' clips hold the resized object.
+  int copy_clips = 0;
+  for (int i = 0; i < d.size(); ++i) {
+    const DatasetEntry& e = d.entry(i);
+    if (d.object(e.object).transfer_of.empty()) continue;
+    ++copy_clips;
+    const Sequence seq = d.read(i);
+    EXPECT_EQ(fs::path(seq.obj_mesh).stem().string(),
+              e.side == "right" ? e.object : e.object + ".mirror")
+        << e.file;
+  }
+  EXPECT_GT(copy_clips, 0);
+
+  o = small_options(temp_dir("transfer_bad"));
+  o.size_transfers = 1;
+  o.transfer_min_scale = 1.2;
+  o.transfer_max_scale = 1.1;
+  EXPECT_THROW(make_data(o), Error);
 }

@@ -28,6 +28,10 @@ struct DatasetObject {
   std::string kind;           ///< procedural kind ("mug"), empty for imported meshes
   double size = 0;            ///< largest extent, m
   uint64_t seed = 0;          ///< procedural seed
+  /// A resized copy made by make-data's grasp transfer (paper §4.1): the object it was
+  /// scaled from, and by how much (0 when not a copy).
+  std::string transfer_of;
+  double scale = 0;
 };
 
 /// One sequence file of a dataset (a shard's index.json entry).

@@ -38,7 +38,13 @@ struct MakeDataOptions {
   LengthUnit unit = LengthUnit::kMetre;    ///< unit of the files in objects_dir
   std::vector<std::string> static_grasps;  ///< static grasp files (one object each)
 
-  int grasps_per_object = 8;    ///< grasps synthesised per object (static files: 0 = all)
+  int grasps_per_object = 8;  ///< grasps synthesised per object (static files: 0 = all)
+  /// Paper §4.1, "transferring grasps to objects of varying sizes": this many resized copies
+  /// of every training object (validation and test objects are never copied), each holding
+  /// its source's grasps carried over by transfer_grasps. 0: none.
+  int size_transfers = 0;
+  double transfer_min_scale = 0.8;  ///< a copy's scale is log-uniform in [min, max]
+  double transfer_max_scale = 1.25;
   int sequences_per_grasp = 1;  ///< reaches per grasp (different noise, placement, carry)
   bool left_hands = true;       ///< also write every clip mirrored, as a left hand
   uint64_t seed = 0;
@@ -79,7 +85,7 @@ struct MakeDataSummary {
   int objects = 0;
   int shards_made = 0;
   int shards_skipped = 0;               ///< complete already (resume)
-  int grasps = 0;                       ///< static grasps used
+  int grasps = 0;                       ///< static grasps used (transferred ones included)
   int grasp_candidates = 0;             ///< candidates optimised by grasp synthesis
   int attempted = 0;                    ///< right-hand sequences synthesised
   int accepted = 0;                     ///< of them kept (each also mirrored when left_hands)
