@@ -208,6 +208,7 @@ void visit_config(V& root, ModelConfig& c) {
     r.field("weight_decay", c.train.weight_decay);
     r.field("init_weight", c.train.init_weight);
     r.field("disp_weight", c.train.disp_weight);
+    r.field("disp_loss", c.train.disp_loss);
     r.field("init_noise", c.train.init_noise);
     r.field("init_bend", c.train.init_bend);
     r.field("seed", c.train.seed);
@@ -301,6 +302,9 @@ void validate(const ModelConfig& c, const std::string& source) {
   positive(c.train.batch, "train.batch");
   GEARS_CHECK(c.train.init_noise >= 0 && c.train.init_noise < 0.1, source,
               ": 'train.init_noise' must be in [0, 0.1) m, got ", c.train.init_noise);
+  GEARS_CHECK(c.train.disp_loss == "squared" || c.train.disp_loss == "distance", source,
+              ": 'train.disp_loss' must be \"squared\" or \"distance\", got \"", c.train.disp_loss,
+              "\"");
   GEARS_CHECK(c.train.init_bend >= 0 && c.train.init_bend <= 1, source,
               ": 'train.init_bend' must be in [0, 1] rad, got ", c.train.init_bend);
   GEARS_CHECK(c.train.lr > 0 && c.train.lr_min >= 0 && c.train.lr_min <= c.train.lr, source,

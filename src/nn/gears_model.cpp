@@ -170,15 +170,16 @@ GearsLoss GearsModelImpl::loss(const GearsOutput& out, const torch::Tensor& gt,
               " does not match the prediction ", out.init.sizes());
   // Eq. 2 and 12 over the 20 non-wrist joints, in cm²: in m² the gradients of the deeper
   // displacement layers fall to ~1e-9, where Adam's ε (1e-8) damps their steps.
-  auto mse = [&](const torch::Tensor& p, const torch::Tensor& target) {
+  auto squared = [&](const torch::Tensor& p, const torch::Tensor& target) {
     return ((p.narrow(2, 1, kJoints - 1) - target.narrow(2, 1, kJoints - 1)) / kDisplacementScale)
-        .pow(2)
-        .mean();
+        .pow(2);
   };
   GearsLoss l;
-  l.init = mse(out.init, gt_init);
+  l.init = squared(out.init, gt_init).mean();
   if (m_displacement) {
-    l.disp = mse(out.refined, gt);
+    const torch::Tensor e2 = squared(out.refined, gt);
+    // train.disp_loss "distance": the per-joint distance in cm (ε keeps its gradient finite at 0).
+    l.disp = m_config.train.disp_loss == "distance" ? (e2.sum(-1) + 1e-6).sqrt().mean() : e2.mean();
     l.total = m_config.train.init_weight * l.init + m_config.train.disp_weight * l.disp;
   } else {
     l.disp = l.init.detach();

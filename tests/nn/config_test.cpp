@@ -104,6 +104,7 @@ TEST(ModelConfig, EveryKeySurvivesTheJsonRoundTrip) {
   c.train.disp_weight = 0.75;
   c.train.init_noise = 0.004;
   c.train.init_bend = 0.15;
+  c.train.disp_loss = "distance";
   c.train.seed = 42;
   c.data.use_synthetic = false;
   c.inference.refine_iterations = 2;
@@ -154,6 +155,8 @@ TEST(ModelConfig, UnknownKeyAndBadValuesAreErrors) {
   EXPECT_NE(e3.find("model.displacement.mixer"), std::string::npos) << e3;
   const std::string e5 = error_of(json::parse(R"({"model":{"local_net":{"pool":"sum"}}})"));
   EXPECT_NE(e5.find("model.local_net.pool"), std::string::npos) << e5;
+  const std::string e6 = error_of(json::parse(R"({"train":{"disp_loss":"huber"}})"));
+  EXPECT_NE(e6.find("train.disp_loss"), std::string::npos) << e6;
   const std::string e4 = error_of(json::parse(R"({"device":"tpu"})"));
   EXPECT_NE(e4.find("device"), std::string::npos) << e4;
   EXPECT_THROW(load_model_config("/nonexistent/config.json"), Error);

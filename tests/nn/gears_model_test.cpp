@@ -160,10 +160,11 @@ TEST(GearsModel, FrameContextTrainsOnlyTheDisplacementSide) {
   for (const auto& kv : model->named_parameters()) {
     const bool has_grad =
         kv.value().grad().defined() && kv.value().grad().abs().sum().item<double>() > 0;
-    if (kv.key().rfind("joint_init.", 0) == 0)
+    if (kv.key().rfind("joint_init.", 0) == 0) {
       EXPECT_FALSE(has_grad) << kv.key();
-    else if (kv.key() == "frame_context.weight")
+    } else if (kv.key() == "frame_context.weight") {
       EXPECT_TRUE(has_grad) << kv.key();
+    }
   }
 }
 
@@ -215,6 +216,27 @@ TEST(GearsModel, TinyModelOverfitsTinyProblem) {
   EXPECT_LT(last, first / 10) << first << " → " << last;
   EXPECT_LT(last_disp, first_disp / 10) << first_disp << " → " << last_disp;
   EXPECT_LT(cpu_secs, 10.0);
+}
+
+TEST(GearsModel, DistanceLossIsTheMeanJointDistanceInCentimetres) {
+  torch::manual_seed(3);
+  ModelConfig c = test::tiny_config();
+  GearsModel model(c);
+  const Inputs in = random_inputs(c, 1, 4);
+  GearsOutput out =
+      model->forward(in.cube, in.traj, [&](const torch::Tensor&) { return in.sensing; });
+  // Refined joints 3 mm off along x and 4 mm along y: 5 mm = 0.5 cm for every non-wrist joint.
+  out.refined = in.gt.clone();
+  out.refined.narrow(3, 0, 1) += 0.003;
+  out.refined.narrow(3, 1, 1) += 0.004;
+  out.refined.narrow(2, 0, 1).copy_(in.gt.narrow(2, 0, 1) + 1.0);  // the wrist is not counted
+  const GearsLoss squared = model->loss(out, in.gt);
+  EXPECT_NEAR(squared.disp.item<double>(), (0.3 * 0.3 + 0.4 * 0.4) / 3, 1e-5);  // Eq. 12, cm²
+  c.train.disp_loss = "distance";
+  GearsModel distance_model(c);
+  const GearsLoss distance = distance_model->loss(out, in.gt);
+  EXPECT_NEAR(distance.disp.item<double>(), 0.5, 1e-4);
+  EXPECT_NEAR(distance.init.item<double>(), squared.init.item<double>(), 1e-6);  // L_init: Eq. 2
 }
 
 TEST(GearsModel, BadInputShapesAreRejected) {

@@ -57,6 +57,11 @@ struct TrainConfig {
   double weight_decay = 0.0;
   double init_weight = 0.5;  ///< loss = init_weight·L_init + disp_weight·L_disp (Eq. 2, 12)
   double disp_weight = 0.5;
+  /// Norm of L_disp: "squared" is Eq. 12, the mean of ‖j_disp + d − j_gt‖²; "distance" is the
+  /// mean of ‖j_disp + d − j_gt‖, the MPJPE itself, which weighs a joint the refinement cannot
+  /// place (a finger the JointInitNet put on another part of the object) linearly instead of
+  /// quadratically. L_init stays Eq. 2.
+  std::string disp_loss = "squared";
   /// σ (m) of Gaussian noise added to the JointInitNet's (detached) joints before IK, sensing
   /// and the displacement net, in training only: the net then also learns to correct errors
   /// larger than the JointInitNet makes on its own training data, as it does on unseen
