@@ -10,6 +10,7 @@
 #include "gears/core/error.hpp"
 #include "gears/core/rotation.hpp"
 #include "gears/data/grasp_quality.hpp"
+#include "gears/geometry/mesh_query.hpp"
 #include "gears/hand/pose_hand.hpp"
 #include "grasp_synthesis_internal.hpp"
 
@@ -26,13 +27,12 @@ Vec3 resting_centre(const TriangleMesh& object) {
 
 /// The start of one transfer: the grasp with its parts in contact as targets, the hand moved
 /// by how much the scaling moves the surface under its contact anchor.
-detail::GraspInit transfer_init(const detail::GraspScene& source, const StaticGrasp& g,
-                                const Vec3& centre, float scale) {
-  const HandModel& hand = source.hand;
+detail::GraspInit transfer_init(const HandModel& hand, const detail::GraspHandInfo& info,
+                                const MeshQuery& source, const GraspSynthesisOptions& options,
+                                const StaticGrasp& g, const Vec3& centre, float scale) {
   const PosedHand posed = pose_hand(hand, grasp_hand_pose(g));
-  const GraspQuality q =
-      measure_grasp(source.query, TriangleMesh(posed.verts, hand.faces), source.info.vertex_finger,
-                    source.options.quality, &source.options.acceptance);
+  const GraspQuality q = measure_grasp(source, TriangleMesh(posed.verts, hand.faces),
+                                       info.vertex_finger, options.quality, &options.acceptance);
   detail::GraspInit in;
   in.rotation = axis_angle_to_matrix(g.orient.cast<double>()).cast<float>();
   in.pose = g.pose;
@@ -48,7 +48,7 @@ detail::GraspInit transfer_init(const detail::GraspScene& source, const StaticGr
     }
   if (in.power) {
     in.targets[detail::kPalmPart] = 1.0f;
-    for (int v : source.info.candidates[detail::kPalmPart])
+    for (int v : info.candidates[detail::kPalmPart])
       anchor += posed.verts.row(v).transpose(), ++count;
   }
   if (count == 0) {  // nothing touches: the grasp's own targets are unknown, use the thumb's
@@ -56,7 +56,7 @@ detail::GraspInit transfer_init(const detail::GraspScene& source, const StaticGr
     anchor = posed.joints.row(kTipJoints[0]).transpose(), count = 1;
   }
   anchor /= static_cast<float>(count);
-  const Vec3 p = source.query.closest_point(anchor).point;
+  const Vec3 p = source.closest_point(anchor).point;
   const Vec3 moved = centre + scale * (p - centre);
   in.transl = g.transl + (moved - p);
   return in;
@@ -95,12 +95,13 @@ GraspTransfer transfer_grasps(const HandModel& hand, const std::vector<StaticGra
   }
   torch::manual_seed(seed);
   const Vec3 centre = resting_centre(source);
+  detail::GraspScene after(hand, out.object, options);
   std::vector<detail::GraspInit> inits;
   {
-    const detail::GraspScene before(hand, source, options);
-    for (const StaticGrasp& g : grasps) inits.push_back(transfer_init(before, g, centre, scale));
+    const MeshQuery before(source);
+    for (const StaticGrasp& g : grasps)
+      inits.push_back(transfer_init(hand, after.info, before, options, g, centre, scale));
   }
-  detail::GraspScene after(hand, out.object, options);
   const auto t0 = Clock::now();
   const std::vector<detail::GraspResult> results = after.optimizer.run(inits);
   const auto t1 = Clock::now();
