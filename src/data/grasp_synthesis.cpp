@@ -290,8 +290,7 @@ namespace detail {
 
 namespace {
 
-float sdf_pitch_for(const TriangleMesh& object, const GraspSynthesisOptions& options) {
-  const float extent = object.extent().maxCoeff();
+float sdf_pitch_for(float extent, const GraspSynthesisOptions& options) {
   return options.sdf_pitch > 0 ? options.sdf_pitch : std::clamp(extent / 32.0f, 0.0025f, 0.005f);
 }
 
@@ -306,7 +305,7 @@ GraspScene::GraspScene(const HandModel& hand_, const TriangleMesh& object,
       extent(object.extent().maxCoeff()),
       support_z(options_.support_plane ? support_plane_z(object)
                                        : -std::numeric_limits<float>::infinity()),
-      grid(SdfGrid::build(query, sdf_pitch_for(object, options_), 0.01f)),
+      grid(SdfGrid::build(query, sdf_pitch_for(extent, options_), 0.01f)),
       optimizer(hand_, info, grid, options_, support_z),
       m_reach_pose(mean_hand_pose(hand_)) {}
 

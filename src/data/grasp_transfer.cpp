@@ -31,8 +31,8 @@ detail::GraspInit transfer_init(const HandModel& hand, const detail::GraspHandIn
                                 const MeshQuery& source, const GraspSynthesisOptions& options,
                                 const StaticGrasp& g, const Vec3& centre, float scale) {
   const PosedHand posed = pose_hand(hand, grasp_hand_pose(g));
-  const GraspQuality q = measure_grasp(source, TriangleMesh(posed.verts, hand.faces),
-                                       info.vertex_finger, options.quality, &options.acceptance);
+  const uint8_t touching =
+      finger_contacts(source, posed.verts, info.vertex_finger, options.quality.contact_threshold);
   detail::GraspInit in;
   in.rotation = axis_angle_to_matrix(g.orient.cast<double>()).cast<float>();
   in.pose = g.pose;
@@ -42,7 +42,7 @@ detail::GraspInit transfer_init(const HandModel& hand, const detail::GraspHandIn
   Vec3 anchor = Vec3::Zero();
   int count = 0;
   for (int f = 0; f < kNumFingers; ++f)
-    if (q.contact_fingers & (1u << f)) {
+    if (touching & (1u << f)) {
       in.targets[static_cast<size_t>(f)] = 1.0f;
       anchor += posed.joints.row(kTipJoints[f]).transpose(), ++count;
     }
