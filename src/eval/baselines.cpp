@@ -67,13 +67,8 @@ HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task) {
 
 HandMotion fit_motion(const HandModel& hand, const MatrixXfR& joints, const Points& wrist_pos,
                       const FitOptions& fitting) {
-  GEARS_CHECK(wrist_pos.rows() == joints.rows(), "fit_motion: ", wrist_pos.rows(),
-              " wrist positions for ", joints.rows(), " frames");
-  const FitResult fit = fit_hand(hand, joints, fitting);
-  Points transl = fit.transl;
-  for (Eigen::Index t = 0; t < transl.rows(); ++t)
-    transl.row(t) += wrist_pos.row(t) - fit.joints.block<1, 3>(t, 0);
-  return pose_motion(hand, fit.betas, fit.orient, fit.pose, transl);
+  const FitResult fit = fit_hand_on_wrist(hand, joints, wrist_pos, fitting);
+  return pose_motion(hand, fit.betas, fit.orient, fit.pose, fit.transl);
 }
 
 MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::string& name,

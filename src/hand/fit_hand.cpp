@@ -259,4 +259,17 @@ FitOptions with_fixed_orientation(FitOptions options, const Points& orient) {
   return options;
 }
 
+FitResult fit_hand_on_wrist(const HandModel& model, const MatrixXfR& joints,
+                            const Points& wrist_pos, const FitOptions& options) {
+  GEARS_CHECK(wrist_pos.rows() == joints.rows(), "fit_hand_on_wrist: ", wrist_pos.rows(),
+              " wrist positions for ", joints.rows(), " frames of joints");
+  FitResult fit = fit_hand(model, joints, options);
+  for (Eigen::Index t = 0; t < joints.rows(); ++t) {
+    const Eigen::RowVector3f shift = wrist_pos.row(t) - fit.joints.block<1, 3>(t, 0);
+    fit.transl.row(t) += shift;
+    for (int k = 0; k < 21; ++k) fit.joints.block<1, 3>(t, 3 * k) += shift;
+  }
+  return fit;
+}
+
 }  // namespace gears

@@ -165,22 +165,17 @@ Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int 
             matrix_to_axis_angle(wrist.poses[first_frame + t].R).cast<float>().transpose();
       fit_options = with_fixed_orientation(fitting, orient);
     }
-    const FitResult fit = fit_hand(hand, out.joints, fit_options);
+    Points wrist_pos(T, 3);
+    for (int t = 0; t < T; ++t)
+      wrist_pos.row(t) = wrist.poses[first_frame + t].t.cast<float>().transpose();
+    const FitResult fit = fit_hand_on_wrist(hand, out.joints, wrist_pos, fit_options);
     times.fitting += since(t0);
     out.joints = fit.joints;
     out.hand_betas = fit.betas;
     betas = fit.betas;
     out.hand_orient = fit.orient;
     out.hand_pose = fit.pose;
-    out.hand_transl = fit.transl;
-    // The wrist is an input, not a prediction: shift each frame so the fitted wrist joint
-    // sits exactly on it (a translation moves every joint and vertex alike).
-    for (int t = 0; t < T; ++t) {
-      const Eigen::RowVector3f shift =
-          wrist.poses[first_frame + t].t.cast<float>().transpose() - out.joints.block<1, 3>(t, 0);
-      out.hand_transl.row(t) += shift;
-      for (int k = 0; k < 21; ++k) out.joints.block<1, 3>(t, 3 * k) += shift;
-    }
+    out.hand_transl = fit.transl;  // with the shift onto the wrist
     if (options.write_vertices) {
       out.verts.resize(T, 3 * hand.num_verts());
       for (int t = 0; t < T; ++t) {
@@ -188,7 +183,7 @@ Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int 
         p.betas = fit.betas;
         p.theta.row(0) = fit.orient.row(t);
         for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = fit.pose.block<1, 3>(t, 3 * k);
-        p.transl = out.hand_transl.row(t).transpose();  // with the shift onto the wrist
+        p.transl = out.hand_transl.row(t).transpose();
         const Points v = pose_hand(hand, p).verts;
         out.verts.row(t) = Eigen::Map<const Eigen::RowVectorXf>(v.data(), v.size());
       }

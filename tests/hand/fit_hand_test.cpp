@@ -160,6 +160,36 @@ TEST(FitHand, HoldsAGivenOrientation) {
   EXPECT_THROW(fit_hand(m, noisy, with_fixed_orientation(known, orient.topRows(T - 1))), Error);
 }
 
+TEST(FitHand, OnWristPutsTheWristJointOnTheInput) {
+  // The wrist is an input: the fitted hand is moved so its wrist joint lands exactly on the
+  // given positions, and the shifted parameters still pose to the shifted joints.
+  const HandModel m = test::make_test_hand();
+  Eigen::VectorXf betas;
+  Points orient;
+  const int T = 6;
+  const MatrixXfR clean = smooth_sequence(m, T, 11, &betas, &orient);
+  Points wrist(T, 3);
+  for (int t = 0; t < T; ++t)
+    wrist.row(t) = clean.block<1, 3>(t, 0) + Eigen::RowVector3f(0.003f, -0.002f, 0.001f * t);
+  const FitOptions known = with_known_shape(FitOptions(), betas);
+  const FitResult plain = fit_hand(m, clean, known);
+  const FitResult on = fit_hand_on_wrist(m, clean, wrist, known);
+  for (int t = 0; t < T; ++t) {
+    EXPECT_LT((on.joints.block<1, 3>(t, 0) - wrist.row(t)).norm(), 1e-6f) << "frame " << t;
+    const Eigen::RowVector3f shift = wrist.row(t) - plain.joints.block<1, 3>(t, 0);
+    EXPECT_LT((on.transl.row(t) - plain.transl.row(t) - shift).norm(), 1e-6f);
+    HandPose p;
+    p.betas = on.betas;
+    p.theta.row(0) = on.orient.row(t);
+    for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = on.pose.block<1, 3>(t, 3 * k);
+    p.transl = on.transl.row(t).transpose();
+    const PosedHand h = pose_hand(m, p);
+    const Eigen::Map<const Eigen::RowVectorXf> posed(h.joints.data(), 63);
+    EXPECT_LT((posed - on.joints.row(t)).cwiseAbs().maxCoeff(), 1e-5f) << "frame " << t;
+  }
+  EXPECT_THROW(fit_hand_on_wrist(m, clean, wrist.topRows(T - 1), known), Error);
+}
+
 TEST(OpenHand, FitDenoisesQuickly) {
   const HandModel* open = test::open_right_hand();
   if (!open) GTEST_SKIP() << "assets/hands/open_right.npz not generated yet";

@@ -65,4 +65,11 @@ struct FitResult {
 /// degenerate joints (naming the frame).
 FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOptions& options = {});
 
+/// fit_hand, then every frame shifted so the fitted wrist joint sits exactly on `wrist_pos`
+/// (#T by 3): the wrist is an input of synthesis, not a prediction, and a translation moves
+/// every joint and vertex alike. The result's transl and joints carry the shift; mpjpe is the
+/// fit's own (before the shift). Throws gears::Error when the row counts differ.
+FitResult fit_hand_on_wrist(const HandModel& model, const MatrixXfR& joints,
+                            const Points& wrist_pos, const FitOptions& options = {});
+
 }  // namespace gears
