@@ -62,6 +62,26 @@ TEST(ModelConfig, CpuSmallParsesAndIsSmaller) {
   EXPECT_LT(c.d_model(), paper.d_model());
 }
 
+TEST(ModelConfig, AblationsDifferFromCpuSmallInTheirOneSwitch) {
+  // Table 3 compares the shipped model with models that change one switch each: with that
+  // switch (and the name) put back, every ablation config is cpu-small (loss included).
+  const ModelConfig small = load_model_config(GEARS_SOURCE_DIR "/configs/cpu-small.json");
+  const std::string dir = GEARS_SOURCE_DIR "/configs/ablations/";
+  ModelConfig no_local = load_model_config(dir + "no-local.json");
+  EXPECT_EQ(no_local.local.radius, 0.0);
+  no_local.local.radius = small.local.radius;
+  ModelConfig fc = load_model_config(dir + "fc-mixer.json");
+  EXPECT_EQ(fc.displacement.mixer, "fc");
+  fc.displacement.mixer = small.displacement.mixer;
+  ModelConfig iterative = load_model_config(dir + "iterative.json");
+  EXPECT_GT(iterative.inference.refine_iterations, 1);
+  iterative.inference.refine_iterations = small.inference.refine_iterations;
+  for (ModelConfig* c : {&no_local, &fc, &iterative}) {
+    c->name = small.name;
+    EXPECT_EQ(model_config_to_json(*c), model_config_to_json(small));
+  }
+}
+
 TEST(ModelConfig, EveryKeySurvivesTheJsonRoundTrip) {
   // Change every setting away from its default; writing and reading must keep each one.
   ModelConfig c;
