@@ -34,10 +34,7 @@ StaticGrasp top_grasp(const TriangleMesh& object, double yaw) {
   g.orient = matrix_to_axis_angle(R).cast<float>();
   g.pose = Eigen::VectorXf::Zero(45);
   for (int k = 0; k < 12; ++k) g.pose[3 * k + 2] = 0.2f;
-  HandPose p;
-  p.theta.row(0) = g.orient.transpose();
-  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = g.pose.segment<3>(3 * k).transpose();
-  const Points v = pose_hand(hand(), p).verts;
+  const Points v = pose_hand(hand(), make_hand_pose({}, g.orient, g.pose, Vec3::Zero())).verts;
   const Eigen::AlignedBox3f b = object.bounding_box();
   const Vec3 c = v.colwise().mean().transpose();
   g.transl = Vec3(b.center().x() - c.x(), b.center().y() - c.y(),

@@ -33,16 +33,6 @@ Vec3 rest_wrist(const HandModel& model, const Eigen::VectorXf& betas) {
   return (model.J_regressor.row(0) * v).transpose();
 }
 
-HandPose make_pose(const Eigen::VectorXf& betas, const Vec3& orient, const Eigen::VectorXf& pose45,
-                   const Vec3& transl) {
-  HandPose p;
-  p.betas = betas;
-  p.theta.row(0) = orient.transpose();
-  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = pose45.segment<3>(3 * k).transpose();
-  p.transl = transl;
-  return p;
-}
-
 }  // namespace
 
 void SequenceSynthesisOptions::validate() const {
@@ -102,11 +92,7 @@ Eigen::VectorXf mean_hand_pose(const HandModel& model) {
 }
 
 HandPose relaxed_hand_pose(const HandModel& model, const Eigen::VectorXf& betas) {
-  HandPose p;
-  p.betas = betas;
-  const Eigen::VectorXf mean = mean_hand_pose(model);
-  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = mean.segment<3>(3 * k).transpose();
-  return p;
+  return make_hand_pose(betas, Vec3::Zero(), mean_hand_pose(model), Vec3::Zero());
 }
 
 struct SequenceSynthesizer::Impl {
@@ -246,7 +232,7 @@ SynthesizedSequence SequenceSynthesizer::synthesize(const StaticGrasp& grasp,
                                      .cast<float>();
       orient = slerp_axis_angle(to_d(orient0), to_d(grasp.orient), w).cast<float>();
     }
-    const PosedHand ph = pose_hand(model, make_pose(grasp.betas, orient, pose, transl));
+    const PosedHand ph = pose_hand(model, make_hand_pose(grasp.betas, orient, pose, transl));
     // Voxels inside both meshes need a vertex within a voxel of the surface (or inside).
     const double dmin = min_distance(ph.verts);
     if (t == 0) out.start_distance = dmin;

@@ -39,11 +39,8 @@ HandMotion pose_motion(const HandModel& hand, const Eigen::VectorXf& betas, cons
   m.joints.resize(T, 63);
   m.verts.resize(T, 3 * hand.num_verts());
   for (int t = 0; t < T; ++t) {
-    HandPose p;
-    p.betas = betas;
-    p.theta.row(0) = orient.row(t);
-    for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = pose.block<1, 3>(t, 3 * k);
-    p.transl = transl.row(t).transpose();
+    const HandPose p = make_hand_pose(betas, orient.row(t).transpose(), pose.row(t).transpose(),
+                                      transl.row(t).transpose());
     store_frame(m, t, pose_hand(hand, p));
   }
   return m;
@@ -297,13 +294,12 @@ HandMotion NearestNeighbourRetrieval::predict(const Sequence& task,
     const int i = idx[t];
     const int s = m.sequence[i];
     const RigidTransform w = wrist_pose(task, t);
-    HandPose p;
     // The retrieved pose on the task's own hand when its shape is known.
-    p.betas = shape.size() ? shape : m.betas[s];
     const Vec3d rest_wrist = shape.size() ? shape_wrist : m.rest_wrist[s];
-    p.theta.row(0) = matrix_to_axis_angle(w.R * m.orient_in_wrist[i]).cast<float>().transpose();
-    for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = m.pose.block<1, 3>(i, 3 * k);
-    p.transl = (w.apply(m.wrist_joint_in_wrist[i]) - rest_wrist).cast<float>();
+    const HandPose p = make_hand_pose(
+        shape.size() ? shape : m.betas[s],
+        matrix_to_axis_angle(w.R * m.orient_in_wrist[i]).cast<float>(), m.pose.row(i).transpose(),
+        (w.apply(m.wrist_joint_in_wrist[i]) - rest_wrist).cast<float>());
     store_frame(out, t, pose_hand(m.hand, p));
   }
   return out;

@@ -187,11 +187,9 @@ HandMotion clip_motion(const Sequence& clip, const HandModel& hand) {
     m.verts.resize(T, 3 * hand.num_verts());
     m.joints.resize(T, 63);
     for (int t = 0; t < T; ++t) {
-      HandPose p;
-      p.betas = clip.hand_betas;
-      p.theta.row(0) = clip.hand_orient.row(t);
-      for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = clip.hand_pose.block<1, 3>(t, 3 * k);
-      p.transl = clip.hand_transl.row(t).transpose();
+      const HandPose p =
+          make_hand_pose(clip.hand_betas, clip.hand_orient.row(t).transpose(),
+                         clip.hand_pose.row(t).transpose(), clip.hand_transl.row(t).transpose());
       const PosedHand posed = pose_hand(hand, p);
       m.verts.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.verts.data(), posed.verts.size());
       m.joints.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.joints.data(), 63);

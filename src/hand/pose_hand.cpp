@@ -104,4 +104,16 @@ PosedHand pose_hand(const HandModel& model, const HandPose& pose) {
   return out;
 }
 
+HandPose make_hand_pose(const Eigen::VectorXf& betas, const Vec3& orient,
+                        const Eigen::Ref<const Eigen::VectorXf>& pose45, const Vec3& transl) {
+  GEARS_CHECK(pose45.size() == 45, "make_hand_pose: ", pose45.size(),
+              " pose values, expected 45 (15 joints × 3)");
+  HandPose p;
+  p.betas = betas;
+  p.theta.row(0) = orient.transpose();
+  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = pose45.segment<3>(3 * k).transpose();
+  p.transl = transl;
+  return p;
+}
+
 }  // namespace gears

@@ -179,11 +179,9 @@ Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int 
     if (options.write_vertices) {
       out.verts.resize(T, 3 * hand.num_verts());
       for (int t = 0; t < T; ++t) {
-        HandPose p;
-        p.betas = fit.betas;
-        p.theta.row(0) = fit.orient.row(t);
-        for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = fit.pose.block<1, 3>(t, 3 * k);
-        p.transl = out.hand_transl.row(t).transpose();
+        const HandPose p =
+            make_hand_pose(fit.betas, fit.orient.row(t).transpose(), fit.pose.row(t).transpose(),
+                           out.hand_transl.row(t).transpose());
         const Points v = pose_hand(hand, p).verts;
         out.verts.row(t) = Eigen::Map<const Eigen::RowVectorXf>(v.data(), v.size());
       }

@@ -362,11 +362,9 @@ TEST(DatasetMake, HandShapesVaryAndAreTheGraspsOwn) {
     if (e.side != "right") continue;
     // Back to the template frame: the object's pose at the grasp frame, inverted.
     const int t = e.grasp_frame;
-    HandPose hp;
-    hp.betas = s.hand_betas;
-    hp.theta.row(0) = s.hand_orient.row(t);
-    for (int k = 0; k < 15; ++k) hp.theta.row(k + 1) = s.hand_pose.row(t).segment<3>(3 * k);
-    hp.transl = s.hand_transl.row(t).transpose();
+    const HandPose hp =
+        make_hand_pose(s.hand_betas, s.hand_orient.row(t).transpose(),
+                       s.hand_pose.row(t).transpose(), s.hand_transl.row(t).transpose());
     RigidTransform obj;
     obj.R = axis_angle_to_matrix(Vec3d(s.obj_orient.row(t).transpose().cast<double>()));
     obj.t = s.obj_transl.row(t).transpose().cast<double>();

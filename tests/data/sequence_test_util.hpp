@@ -44,11 +44,7 @@ inline StaticGrasp grasp_from_above(const HandModel& model, const TriangleMesh& 
   g.orient = orient;
   g.pose = Eigen::VectorXf::Zero(45);
   for (int k = 0; k < 12; ++k) g.pose[3 * k + 2] = 0.2f;
-  HandPose p;
-  p.betas = g.betas;
-  p.theta.row(0) = g.orient.transpose();
-  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = g.pose.segment<3>(3 * k).transpose();
-  const Points v = pose_hand(model, p).verts;
+  const Points v = pose_hand(model, make_hand_pose(g.betas, g.orient, g.pose, Vec3::Zero())).verts;
   const Eigen::AlignedBox3f ob = object.bounding_box();
   const Vec3 c = v.colwise().mean().transpose();
   g.transl = Vec3(ob.center().x() - c.x(), ob.center().y() - c.y(),
@@ -59,12 +55,7 @@ inline StaticGrasp grasp_from_above(const HandModel& model, const TriangleMesh& 
 /// Posed vertices of grasp-like parameters.
 inline PosedHand pose_params(const HandModel& model, const Eigen::VectorXf& betas,
                              const Vec3& orient, const Eigen::VectorXf& pose, const Vec3& transl) {
-  HandPose p;
-  p.betas = betas;
-  p.theta.row(0) = orient.transpose();
-  for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = pose.segment<3>(3 * k).transpose();
-  p.transl = transl;
-  return pose_hand(model, p);
+  return pose_hand(model, make_hand_pose(betas, orient, pose, transl));
 }
 
 }  // namespace gears::test

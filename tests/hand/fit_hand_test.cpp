@@ -178,12 +178,9 @@ TEST(FitHand, OnWristPutsTheWristJointOnTheInput) {
     EXPECT_LT((on.joints.block<1, 3>(t, 0) - wrist.row(t)).norm(), 1e-6f) << "frame " << t;
     const Eigen::RowVector3f shift = wrist.row(t) - plain.joints.block<1, 3>(t, 0);
     EXPECT_LT((on.transl.row(t) - plain.transl.row(t) - shift).norm(), 1e-6f);
-    HandPose p;
-    p.betas = on.betas;
-    p.theta.row(0) = on.orient.row(t);
-    for (int k = 0; k < 15; ++k) p.theta.row(k + 1) = on.pose.block<1, 3>(t, 3 * k);
-    p.transl = on.transl.row(t).transpose();
-    const PosedHand h = pose_hand(m, p);
+    const PosedHand h =
+        pose_hand(m, make_hand_pose(on.betas, on.orient.row(t).transpose(),
+                                    on.pose.row(t).transpose(), on.transl.row(t).transpose()));
     const Eigen::Map<const Eigen::RowVectorXf> posed(h.joints.data(), 63);
     EXPECT_LT((posed - on.joints.row(t)).cwiseAbs().maxCoeff(), 1e-5f) << "frame " << t;
   }

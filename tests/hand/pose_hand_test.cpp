@@ -39,6 +39,20 @@ void check_zero_pose(const HandModel& m) {
   }
 }
 
+TEST(PoseHand, MakeHandPoseLaysOutOneFrameOfHandKeys) {
+  // hand_pose holds joint k's three values at 3k..3k+2, which become theta row k + 1.
+  Eigen::VectorXf pose45(45);
+  for (int i = 0; i < 45; ++i) pose45[i] = 0.01f * static_cast<float>(i);
+  const Eigen::VectorXf betas = Eigen::VectorXf::Constant(2, 0.5f);
+  const HandPose p = make_hand_pose(betas, Vec3(1, 2, 3), pose45, Vec3(4, 5, 6));
+  EXPECT_EQ(p.betas, betas);
+  EXPECT_EQ(p.theta.row(0), Eigen::RowVector3f(1, 2, 3));
+  EXPECT_EQ(p.theta.row(5), pose45.segment<3>(12).transpose());
+  EXPECT_EQ(p.theta(15, 2), pose45[44]);
+  EXPECT_EQ(p.transl, Vec3(4, 5, 6));
+  EXPECT_THROW(make_hand_pose(betas, Vec3::Zero(), pose45.head(44), Vec3::Zero()), Error);
+}
+
 TEST(PoseHand, ZeroPoseIsTemplate) {
   check_zero_pose(test::make_test_hand());
 }

@@ -20,6 +20,11 @@ struct HandPose {
   Vec3 transl = Vec3::Zero();           ///< added to every vertex and joint
 };
 
+/// One frame of DESIGN §4's hand keys as a HandPose: `orient` the global axis-angle, `pose45`
+/// the 15 local rotations (MANO order, three each), `transl` the translation.
+HandPose make_hand_pose(const Eigen::VectorXf& betas, const Vec3& orient,
+                        const Eigen::Ref<const Eigen::VectorXf>& pose45, const Vec3& transl);
+
 /// A posed hand: the parameters' cached outputs.
 struct PosedHand {
   Points verts;   ///< #V by 3
