@@ -97,7 +97,9 @@ void check_denoising(const HandModel& m, double max_seconds) {
     const Eigen::RowVectorXf flat = Eigen::Map<const Eigen::RowVectorXf>(h.joints.data(), 63);
     EXPECT_LT((flat - fit.joints.row(t)).cwiseAbs().maxCoeff(), 1e-5f) << "frame " << t;
   }
-  if (max_seconds > 0) EXPECT_LT(secs, max_seconds);
+  if (max_seconds > 0) {
+    EXPECT_LT(secs, max_seconds);
+  }
   EXPECT_EQ(torch::get_num_threads(), 2);  // restored after the fit
 }
 

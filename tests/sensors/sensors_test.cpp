@@ -128,7 +128,9 @@ TEST(JointLocalSensor, PaddingIsMaskedAndZeroRadiusDisables) {
   for (int i = 0; i < cfg.max_points; ++i) {
     const float* row = &out[i * kLocalPointValues];
     EXPECT_EQ(row[6], i < counts[0] ? 1.0f : 0.0f);
-    if (i >= counts[0]) EXPECT_EQ(Eigen::Map<const Vec3>(row).norm(), 0.0f);
+    if (i >= counts[0]) {
+      EXPECT_EQ(Eigen::Map<const Vec3>(row).norm(), 0.0f);
+    }
   }
   cfg.radius = 0.0;
   EXPECT_EQ(
