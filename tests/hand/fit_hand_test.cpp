@@ -166,10 +166,9 @@ TEST(FitHand, OnWristPutsTheWristJointOnTheInput) {
   // The wrist is an input: the fitted hand is moved so its wrist joint lands exactly on the
   // given positions, and the shifted parameters still pose to the shifted joints.
   const HandModel m = test::make_test_hand();
-  Eigen::VectorXf betas;
-  Points orient;
   const int T = 6;
-  const MatrixXfR clean = smooth_sequence(m, T, 11, &betas, &orient);
+  Eigen::VectorXf betas;
+  const MatrixXfR clean = smooth_sequence(m, T, 11, &betas);
   Points wrist(T, 3);
   for (int t = 0; t < T; ++t)
     wrist.row(t) = clean.block<1, 3>(t, 0) + Eigen::RowVector3f(0.003f, -0.002f, 0.001f * t);
