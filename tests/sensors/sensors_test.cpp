@@ -2,12 +2,15 @@
 /// @brief Sensors: outputs lie in the right frames, crops and masks behave, determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
+#include "gears/core/error.hpp"
 #include "gears/core/rotation.hpp"
 #include "gears/geometry/primitives.hpp"
 #include "gears/sensors/cube_sensor.hpp"
 #include "gears/sensors/joint_local_sensor.hpp"
+#include "gears/sensors/joint_ray_sensor.hpp"
 #include "gears/sensors/trajectory_features.hpp"
 
 using namespace gears;
@@ -167,4 +170,47 @@ TEST(TrajectoryFeatures, CanonicalisedToTheCurrentWrist) {
     const Vec3d expected_near = Rt.transpose() * ((c - w) * (1.0 - 0.05 / (c - w).norm()));
     EXPECT_NEAR((Vec3d(row[0], row[1], row[2]) - expected_near).norm(), 0, 3e-3) << i;
   }
+}
+
+TEST(JointRaySensor, DirectionsAreUnitAndSpreadOverTheSphere) {
+  const Points d = ray_directions(26);
+  ASSERT_EQ(d.rows(), 26);
+  for (int i = 0; i < d.rows(); ++i) EXPECT_NEAR(d.row(i).norm(), 1.0f, 1e-6f);
+  EXPECT_LT(d.colwise().mean().norm(), 0.05f);  // no side of the sphere favoured
+  float closest = 2.0f;
+  for (int i = 0; i < d.rows(); ++i)
+    for (int j = i + 1; j < d.rows(); ++j)
+      closest = std::min(closest, (d.row(i) - d.row(j)).norm());
+  EXPECT_GT(closest, 0.4f);  // 26 even points on the unit sphere are ~0.7 apart
+  EXPECT_TRUE(ray_directions(26).isApprox(d));
+  EXPECT_THROW(ray_directions(0), Error);
+}
+
+TEST(JointRaySensor, ReadsTheDistanceToTheSurfaceAlongTheJointFrame) {
+  // A 10 cm box (faces at ±5 cm in its template frame), posed by kObject. Joint 0 is 3 cm
+  // above its top face, joint 1 inside it 3 cm below that face; each joint frame is turned
+  // arbitrarily, and the rays are given in that frame.
+  const MeshQuery object(box(Vec3(0.1f, 0.1f, 0.1f)));
+  std::vector<RigidTransform> frames(2);
+  frames[0] = {axis_angle_to_matrix(Vec3d(0.4, 1.2, -0.3)), kObject.apply(Vec3d(0, 0, 0.08))};
+  frames[1] = {axis_angle_to_matrix(Vec3d(-2.0, 0.1, 0.7)), kObject.apply(Vec3d(0.01, 0, 0.02))};
+  auto in_joint_frame = [&](int k, const Vec3d& object_dir) {
+    return (frames[k].R.transpose() * kObject.R * object_dir).cast<float>().transpose().eval();
+  };
+  std::vector<float> out(6);
+  for (int k = 0; k < 2; ++k) {
+    Points dirs(3, 3);
+    dirs.row(0) = in_joint_frame(k, Vec3d(0, 0, -1));  // down, towards the box's inside
+    dirs.row(1) = in_joint_frame(k, Vec3d(0, 0, 1));   // up
+    dirs.row(2) = in_joint_frame(k, Vec3d(1, 0, 0));   // sideways
+    read_joint_ray_sensor(object, kObject, {frames[k]}, dirs, 0.06, out.data() + 3 * k);
+  }
+  EXPECT_NEAR(out[0], 0.03f / 0.06f, 1e-4f);  // meets the top face 3 cm down
+  EXPECT_EQ(out[1], 1.0f);                    // nothing above within 6 cm
+  EXPECT_EQ(out[2], 1.0f);                    // passes above the box
+  EXPECT_EQ(out[3], 1.0f);                    // 7 cm to the bottom face: out of range
+  EXPECT_NEAR(out[4], 0.03f / 0.06f, 1e-4f);  // leaves through the top face
+  EXPECT_NEAR(out[5], 0.04f / 0.06f, 1e-4f);  // leaves through the side at x = 5 cm
+  EXPECT_THROW(read_joint_ray_sensor(object, kObject, frames, ray_directions(3), 0.0, out.data()),
+               Error);
 }
