@@ -172,6 +172,10 @@ void visit_config(V& root, ModelConfig& c) {
       r.field("max_points", c.local.max_points);
       r.field("surface_samples", c.local.surface_samples);
     });
+    s.section("rays", [&](V& r) {
+      r.field("directions", c.rays.directions);
+      r.field("max_distance", c.rays.max_distance);
+    });
   });
   root.section("model", [&](V& m) {
     m.section("joint_init", [&](V& r) {
@@ -272,6 +276,10 @@ void validate(const ModelConfig& c, const std::string& source) {
   GEARS_CHECK(c.local.radius >= 0, source, ": 'sensors.local.radius' must be >= 0 (0 disables)");
   positive(c.local.max_points, "sensors.local.max_points");
   positive(c.local.surface_samples, "sensors.local.surface_samples");
+  GEARS_CHECK(c.rays.directions >= 0, source,
+              ": 'sensors.rays.directions' must be >= 0 (0 disables), got ", c.rays.directions);
+  GEARS_CHECK(c.rays.max_distance > 0, source, ": 'sensors.rays.max_distance' must be > 0, got ",
+              c.rays.max_distance);
   widths(c.joint_init.encoder_hidden, "model.joint_init.encoder", false);
   positive(c.joint_init.object_feature, "model.joint_init.object_feature");
   widths(c.joint_init.head_hidden, "model.joint_init.head", true);

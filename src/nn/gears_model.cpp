@@ -65,6 +65,11 @@ GearsModelImpl::GearsModelImpl(const ModelConfig& config) : m_config(config) {
     if (dc.frame_context)
       m_frame_context = register_module(
           "frame_context", torch::nn::Linear(m_joint_init->context_dim(), config.d_model()));
+    if (config.use_ray_sensor())
+      m_ray_net = register_module(
+          "ray_net",
+          torch::nn::Sequential(torch::nn::Linear(config.rays.directions, 64), torch::nn::ReLU(),
+                                torch::nn::Linear(64, config.d_model())));
   }
 }
 
@@ -141,6 +146,15 @@ torch::Tensor GearsModelImpl::refine_forward(const LocalSensing& sensing,
       context = m_joint_init->context(cube, traj).view({B, T, -1});
     }
     x = x + m_frame_context(context).unsqueeze(2);
+  }
+  if (m_ray_net) {
+    TORCH_CHECK(sensing.rays.defined() && sensing.rays.dim() == 4 && sensing.rays.size(0) == B &&
+                    sensing.rays.size(1) == T && sensing.rays.size(2) == kJoints &&
+                    sensing.rays.size(3) == m_config.rays.directions,
+                "GearsModel: ray readings must be [B,T,21,", m_config.rays.directions, "], got ",
+                sensing.rays.defined() ? sensing.rays.sizes() : torch::IntArrayRef{});
+    // 1 − reading: a surface close along a ray is large, none in range is zero.
+    x = x + m_ray_net->forward(1.0 - sensing.rays);
   }
   torch::Tensor d = kDisplacementScale * m_displacement(x, R);  // Eq. 11
   // The wrist is an input, not a prediction: its displacement is zero.

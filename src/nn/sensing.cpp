@@ -10,6 +10,7 @@
 #include "gears/hand/pose_hand.hpp"
 #include "gears/sensors/cube_sensor.hpp"
 #include "gears/sensors/joint_local_sensor.hpp"
+#include "gears/sensors/joint_ray_sensor.hpp"
 #include "gears/sensors/trajectory_features.hpp"
 
 namespace gears {
@@ -34,6 +35,7 @@ ObjectSurfaces make_object_surfaces(const TriangleMesh& mesh, const ModelConfig&
   ObjectSurfaces s;
   s.cube = std::make_shared<const ObjectSurface>(mesh, config.cube.surface_samples, seed);
   s.local = std::make_shared<const ObjectSurface>(mesh, config.local.surface_samples, seed + 1);
+  if (config.use_ray_sensor()) s.mesh = std::make_shared<const MeshQuery>(mesh);
   return s;
 }
 
@@ -167,6 +169,17 @@ LocalSensing sense_locally(const torch::Tensor& joints_in,
   if (sense_points) s.points = torch::zeros({B, T, 21, K, kLocalPointValues});
   float* Rp = s.rotations.data_ptr<float>();
   float* out = sense_points ? s.points.data_ptr<float>() : nullptr;
+  const bool sense_rays = config.use_ray_sensor();
+  const int R = config.rays.directions;
+  const Points ray_dirs = sense_rays ? ray_directions(R) : Points();
+  if (sense_rays) {
+    for (const WindowInputs* w : windows)
+      TORCH_CHECK(w->surfaces.mesh,
+                  "sense_locally: the ray sensor needs the object's mesh query "
+                  "(make_object_surfaces builds it when sensors.rays is on)");
+    s.rays = torch::empty({B, T, 21, R});
+  }
+  float* ray_out = sense_rays ? s.rays.data_ptr<float>() : nullptr;
   const float* jp = joints.data_ptr<float>();
   const size_t frame_stride = static_cast<size_t>(21) * K * kLocalPointValues;
   parallel_for(static_cast<int>(B * T), [&](int bt) {
@@ -190,8 +203,14 @@ LocalSensing sense_locally(const torch::Tensor& joints_in,
       read_joint_local_sensor(*windows[b]->surfaces.local, windows[b]->object_in_wrist[t], frames,
                               local_cfg, out + bt * frame_stride);
     }
+    if (sense_rays) {
+      read_joint_ray_sensor(*windows[b]->surfaces.mesh, windows[b]->object_in_wrist[t], frames,
+                            ray_dirs, config.rays.max_distance,
+                            ray_out + static_cast<size_t>(bt) * 21 * R);
+    }
   });
   if (sense_points) s.points = s.points.to(device);
+  if (sense_rays) s.rays = s.rays.to(device);
   if (config.displacement.frame_context) {
     s.cube = stack_cube(windows).narrow(1, 0, T).to(device);
     s.trajectory = stack_trajectory(windows).narrow(1, 0, T).to(device);

@@ -96,6 +96,8 @@ TEST(ModelConfig, EveryKeySurvivesTheJsonRoundTrip) {
   c.local.radius = 0.01;
   c.local.max_points = 9;
   c.local.surface_samples = 321;
+  c.rays.directions = 14;
+  c.rays.max_distance = 0.07;
   c.joint_init.encoder_hidden = {8};
   c.joint_init.object_feature = 12;
   c.joint_init.head_hidden = {16, 8};
@@ -177,6 +179,10 @@ TEST(ModelConfig, UnknownKeyAndBadValuesAreErrors) {
   EXPECT_NE(e5.find("model.local_net.pool"), std::string::npos) << e5;
   const std::string e6 = error_of(json::parse(R"({"train":{"disp_loss":"huber"}})"));
   EXPECT_NE(e6.find("train.disp_loss"), std::string::npos) << e6;
+  const std::string e7 = error_of(json::parse(R"({"sensors":{"rays":{"directions":-2}}})"));
+  EXPECT_NE(e7.find("sensors.rays.directions"), std::string::npos) << e7;
+  const std::string e8 = error_of(json::parse(R"({"sensors":{"rays":{"max_distance":0}}})"));
+  EXPECT_NE(e8.find("sensors.rays.max_distance"), std::string::npos) << e8;
   const std::string e4 = error_of(json::parse(R"({"device":"tpu"})"));
   EXPECT_NE(e4.find("device"), std::string::npos) << e4;
   EXPECT_THROW(load_model_config("/nonexistent/config.json"), Error);

@@ -147,6 +147,37 @@ TEST(GearsModel, FrameContextFeedsTheFramesInputsToTheRefinement) {
   EXPECT_TRUE(model->named_parameters().contains("frame_context.weight"));
 }
 
+TEST(GearsModel, RaySensorReadingsReachTheRefinement) {
+  torch::manual_seed(10);
+  ModelConfig c = test::tiny_config();
+  c.rays.directions = 6;
+  GearsModel model(c);
+  Inputs in = random_inputs(c, 2, 4);
+  const torch::Tensor init = model->init_forward(in.cube, in.traj).detach();
+  // Without the readings it says what is missing.
+  try {
+    model->refine_forward(in.sensing, init);
+    ADD_FAILURE() << "no error without the ray readings";
+  } catch (const c10::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ray readings"), std::string::npos) << e.what();
+  }
+  in.sensing.rays = torch::rand({2, 4, 21, 6});
+  const torch::Tensor refined = model->refine_forward(in.sensing, init);
+  LocalSensing other = in.sensing;
+  other.rays = in.sensing.rays.clone();
+  other.rays[1][3][8] = 1.0;  // window 1, frame 3, one joint: nothing in range any more
+  {
+    torch::NoGradGuard guard;
+    const torch::Tensor moved = model->refine_forward(other, init);
+    EXPECT_GT((moved[1] - refined[1]).abs().max().item<double>(), 1e-6);
+    EXPECT_TRUE(torch::equal(moved[0], refined.detach()[0]));  // window 0 is untouched
+  }
+  refined.pow(2).sum().backward();
+  const auto params = model->named_parameters();
+  ASSERT_TRUE(params.contains("ray_net.0.weight"));
+  EXPECT_GT(params["ray_net.0.weight"].grad().abs().sum().item<double>(), 0.0);
+}
+
 TEST(GearsModel, FrameContextTrainsOnlyTheDisplacementSide) {
   torch::manual_seed(9);
   ModelConfig c = test::tiny_config();

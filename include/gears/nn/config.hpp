@@ -92,6 +92,7 @@ struct ModelConfig {
   CubeSensorConfig cube;
   TrajectoryConfig trajectory;
   LocalSensorConfig local;
+  RaySensorConfig rays;
   JointInitConfig joint_init;
   LocalNetConfig local_net;
   DisplacementConfig displacement;
@@ -103,6 +104,7 @@ struct ModelConfig {
   int d_model() const { return local_net.out + local_net.embed_out; }
   /// True when the joint-local features are used (r > 0).
   bool use_local_features() const { return local.radius > 0.0; }
+  bool use_ray_sensor() const { return rays.directions > 0; }
 };
 
 /// Parses a configuration; absent keys keep their defaults. Throws gears::Error naming the key

@@ -25,6 +25,9 @@ struct LocalSensing {
   /// The frames' JointInitNet inputs, [B,T,N,6] and [B,T,F]; needed (and set by
   /// sense_locally) only with config.displacement.frame_context.
   torch::Tensor cube, trajectory;
+  /// [B,T,J,R] joint ray sensor readings (distance / range, 1 = no surface within range);
+  /// needed only with config.rays.directions > 0.
+  torch::Tensor rays;
 };
 
 /// Calls IK + the joint-local sensor on detached initial joints [B,T,21,3].
@@ -88,6 +91,7 @@ class GearsModelImpl : public torch::nn::Module {
   JointEmbedding m_embed{nullptr};
   JointDisplacementNet m_displacement{nullptr};
   torch::nn::Linear m_frame_context{nullptr};  ///< displacement.frame_context: context → d
+  torch::nn::Sequential m_ray_net{nullptr};    ///< sensors.rays: R readings → d per joint
 
   /// [B,T,N,6] cube points and [B,T,F] trajectory features → the JointInitNet's inputs in
   /// network units, [B·T,N,6] and [B·T,F].

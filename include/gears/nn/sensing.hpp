@@ -11,18 +11,22 @@
 #include <vector>
 
 #include "gears/core/trajectory.hpp"
+#include "gears/geometry/mesh_query.hpp"
 #include "gears/nn/gears_model.hpp"
 #include "gears/sensors/object_surface.hpp"
 
 namespace gears {
 
-/// The surfaces one object needs: dense samples for the cube crop, fewer for the ball query.
+/// The surfaces one object needs: dense samples for the cube crop, fewer for the ball query,
+/// and with the joint ray sensor the mesh's ray-casting BVH.
 struct ObjectSurfaces {
   std::shared_ptr<const ObjectSurface> cube;
   std::shared_ptr<const ObjectSurface> local;
+  std::shared_ptr<const MeshQuery> mesh;  ///< only with config.rays.directions > 0
 };
 
-/// Samples both surfaces of a mesh with the configured counts (seeded).
+/// Samples both surfaces of a mesh with the configured counts (seeded); builds the mesh query
+/// when the configuration uses the joint ray sensor.
 ObjectSurfaces make_object_surfaces(const TriangleMesh& mesh, const ModelConfig& config,
                                     uint64_t seed);
 
@@ -69,7 +73,8 @@ torch::Tensor retarget_to_hands(const torch::Tensor& joints,
 /// WindowInputs::rest when it has one) gives each joint's
 /// template frame T_k (Eq. 3–4); the joint-local sensor reads the window's object around
 /// each joint in T_k (Eq. 5–6). Origins are the wrist (zero), so the joint embedding sees
-/// R_kᵀ j_k (Eq. 7).
+/// R_kᵀ j_k (Eq. 7). With config.rays.directions > 0 the joint ray sensor reads the object
+/// along the same frames (LocalSensing::rays).
 LocalSensing sense_locally(const torch::Tensor& joints,
                            const std::vector<const WindowInputs*>& windows,
                            const torch::Tensor& rest_skeleton, const ModelConfig& config);

@@ -32,4 +32,11 @@ struct LocalSensorConfig {
   int surface_samples = 4000;  ///< surface samples per object the ball query runs over
 };
 
+/// The joint ray sensor (not in the paper; joint_ray_sensor.hpp): rays along fixed directions
+/// of each joint's template frame, reading how far the object's surface is.
+struct RaySensorConfig {
+  int directions = 0;          ///< R rays per joint (ray_directions(R)); 0 disables the sensor
+  double max_distance = 0.06;  ///< range of every ray (m), beyond the joint-local ball
+};
+
 }  // namespace gears
