@@ -34,7 +34,7 @@ StaticGrasp top_grasp(const TriangleMesh& object, double yaw) {
   g.orient = matrix_to_axis_angle(R).cast<float>();
   g.pose = Eigen::VectorXf::Zero(45);
   for (int k = 0; k < 12; ++k) g.pose[3 * k + 2] = 0.2f;
-  const Points v = pose_hand(hand(), make_hand_pose({}, g.orient, g.pose, Vec3::Zero())).verts;
+  const Points v = pose_hand(hand(), grasp_hand_pose(g)).verts;  // transl still zero
   const Eigen::AlignedBox3f b = object.bounding_box();
   const Vec3 c = v.colwise().mean().transpose();
   g.transl = Vec3(b.center().x() - c.x(), b.center().y() - c.y(),

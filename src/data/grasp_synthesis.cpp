@@ -266,13 +266,7 @@ float reach_start_lowest(const HandModel& hand, const StaticGrasp& g,
 HandPose grasp_hand_pose(const StaticGrasp& grasp) {
   GEARS_CHECK(grasp.pose.size() == 45, "grasp of '", grasp.object, "': pose has ",
               grasp.pose.size(), " values, expected 45");
-  HandPose hp;
-  hp.betas = grasp.betas;
-  hp.theta.row(0) = grasp.orient.transpose();
-  hp.theta.bottomRows(15) =
-      Eigen::Map<const Eigen::Matrix<float, 15, 3, Eigen::RowMajor>>(grasp.pose.data());
-  hp.transl = grasp.transl;
-  return hp;
+  return make_hand_pose(grasp.betas, grasp.orient, grasp.pose, grasp.transl);
 }
 
 float support_plane_z(const TriangleMesh& object) {

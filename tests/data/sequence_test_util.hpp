@@ -8,6 +8,7 @@
 
 #include "gears/core/error.hpp"
 #include "gears/core/rotation.hpp"
+#include "gears/data/grasp_synthesis.hpp"
 #include "gears/data/static_grasp.hpp"
 #include "gears/geometry/primitives.hpp"
 #include "gears/hand/hand_model.hpp"
@@ -44,7 +45,7 @@ inline StaticGrasp grasp_from_above(const HandModel& model, const TriangleMesh& 
   g.orient = orient;
   g.pose = Eigen::VectorXf::Zero(45);
   for (int k = 0; k < 12; ++k) g.pose[3 * k + 2] = 0.2f;
-  const Points v = pose_hand(model, make_hand_pose(g.betas, g.orient, g.pose, Vec3::Zero())).verts;
+  const Points v = pose_hand(model, grasp_hand_pose(g)).verts;  // transl still zero
   const Eigen::AlignedBox3f ob = object.bounding_box();
   const Vec3 c = v.colwise().mean().transpose();
   g.transl = Vec3(ob.center().x() - c.x(), ob.center().y() - c.y(),
