@@ -17,34 +17,12 @@ namespace gears {
 
 namespace {
 
-/// One posed frame stored in row t of a motion.
-void store_frame(HandMotion& m, int t, const PosedHand& posed) {
-  m.verts.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.verts.data(), posed.verts.size());
-  m.joints.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.joints.data(), 63);
-}
-
 RigidTransform wrist_pose(const Sequence& s, int t) {
   return RigidTransform::from_axis_angle(s.wrist_orient.row(t).transpose().cast<double>(),
                                          s.wrist_pos.row(t).transpose().cast<double>());
 }
 
 }  // namespace
-
-HandMotion pose_motion(const HandModel& hand, const Eigen::VectorXf& betas, const Points& orient,
-                       const MatrixXfR& pose, const Points& transl) {
-  const int T = static_cast<int>(orient.rows());
-  GEARS_CHECK(pose.rows() == T && pose.cols() == 45 && transl.rows() == T,
-              "pose_motion: orient, pose and transl differ in frames");
-  HandMotion m;
-  m.joints.resize(T, 63);
-  m.verts.resize(T, 3 * hand.num_verts());
-  for (int t = 0; t < T; ++t) {
-    const HandPose p = make_hand_pose(betas, orient.row(t).transpose(), pose.row(t).transpose(),
-                                      transl.row(t).transpose());
-    store_frame(m, t, pose_hand(hand, p));
-  }
-  return m;
-}
 
 Eigen::VectorXf known_shape(const HandModel& hand, const Sequence& task) {
   return task.hand_betas.size() == hand.num_betas() ? task.hand_betas : Eigen::VectorXf();
@@ -59,13 +37,13 @@ HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task) {
   // The orientation turns about the rest wrist joint, so this puts the wrist on wrist_pos.
   Points transl = task.wrist_pos;
   transl.rowwise() -= rest_skeleton(hand, relaxed.betas).row(0);
-  return pose_motion(hand, relaxed.betas, task.wrist_orient, pose, transl);
+  return pose_hand_motion(hand, relaxed.betas, task.wrist_orient, pose, transl);
 }
 
 HandMotion fit_motion(const HandModel& hand, const MatrixXfR& joints, const Points& wrist_pos,
                       const FitOptions& fitting) {
   const FitResult fit = fit_hand_on_wrist(hand, joints, wrist_pos, fitting);
-  return pose_motion(hand, fit.betas, fit.orient, fit.pose, fit.transl);
+  return pose_hand_motion(hand, fit.betas, fit.orient, fit.pose, fit.transl);
 }
 
 MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::string& name,
@@ -300,7 +278,7 @@ HandMotion NearestNeighbourRetrieval::predict(const Sequence& task,
         shape.size() ? shape : m.betas[s],
         matrix_to_axis_angle(w.R * m.orient_in_wrist[i]).cast<float>(), m.pose.row(i).transpose(),
         (w.apply(m.wrist_joint_in_wrist[i]) - rest_wrist).cast<float>());
-    store_frame(out, t, pose_hand(m.hand, p));
+    out.set_frame(t, pose_hand(m.hand, p));
   }
   return out;
 }

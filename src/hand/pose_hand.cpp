@@ -116,4 +116,26 @@ HandPose make_hand_pose(const Eigen::VectorXf& betas, const Vec3& orient,
   return p;
 }
 
+void HandMotion::set_frame(int t, const PosedHand& posed) {
+  verts.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.verts.data(), posed.verts.size());
+  joints.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.joints.data(), 63);
+}
+
+HandMotion pose_hand_motion(const HandModel& model, const Eigen::VectorXf& betas,
+                            const Points& orient, const MatrixXfR& pose, const Points& transl) {
+  const int T = static_cast<int>(orient.rows());
+  GEARS_CHECK(pose.rows() == T && pose.cols() == 45 && transl.rows() == T,
+              "pose_hand_motion: orient has ", T, " frames, pose ", pose.rows(), " by ",
+              pose.cols(), " (expected ", T, " by 45), transl ", transl.rows());
+  HandMotion m;
+  m.joints.resize(T, 63);
+  m.verts.resize(T, 3 * model.num_verts());
+  for (int t = 0; t < T; ++t) {
+    m.set_frame(
+        t, pose_hand(model, make_hand_pose(betas, orient.row(t).transpose(),
+                                           pose.row(t).transpose(), transl.row(t).transpose())));
+  }
+  return m;
+}
+
 }  // namespace gears

@@ -176,16 +176,8 @@ Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int 
     out.hand_orient = fit.orient;
     out.hand_pose = fit.pose;
     out.hand_transl = fit.transl;  // with the shift onto the wrist
-    if (options.write_vertices) {
-      out.verts.resize(T, 3 * hand.num_verts());
-      for (int t = 0; t < T; ++t) {
-        const HandPose p =
-            make_hand_pose(fit.betas, fit.orient.row(t).transpose(), fit.pose.row(t).transpose(),
-                           out.hand_transl.row(t).transpose());
-        const Points v = pose_hand(hand, p).verts;
-        out.verts.row(t) = Eigen::Map<const Eigen::RowVectorXf>(v.data(), v.size());
-      }
-    }
+    if (options.write_vertices)
+      out.verts = pose_hand_motion(hand, fit.betas, fit.orient, fit.pose, out.hand_transl).verts;
   }
   if (left) {
     // Back to the left hand: joints and vertices mirror in x; hand parameters convert for the

@@ -53,6 +53,34 @@ TEST(PoseHand, MakeHandPoseLaysOutOneFrameOfHandKeys) {
   EXPECT_THROW(make_hand_pose(betas, Vec3::Zero(), pose45.head(44), Vec3::Zero()), Error);
 }
 
+TEST(PoseHand, PoseHandMotionPosesEveryFrameLikePoseHand) {
+  const HandModel m = test::make_test_hand();
+  const int T = 3;
+  Points orient(T, 3), transl(T, 3);
+  MatrixXfR pose(T, 45);
+  for (int t = 0; t < T; ++t) {
+    orient.row(t) = Eigen::RowVector3f(0.1f * t, -0.2f, 0.3f);
+    transl.row(t) = Eigen::RowVector3f(0.01f, 0.02f * t, -0.03f);
+    for (int i = 0; i < 45; ++i) pose(t, i) = 0.02f * static_cast<float>((i + t) % 7) - 0.05f;
+  }
+  const Eigen::VectorXf betas = Eigen::VectorXf::Constant(2, 0.3f);
+  const HandMotion motion = pose_hand_motion(m, betas, orient, pose, transl);
+  ASSERT_EQ(motion.joints.rows(), T);
+  ASSERT_EQ(motion.verts.cols(), 3 * m.num_verts());
+  for (int t = 0; t < T; ++t) {
+    const PosedHand p =
+        pose_hand(m, make_hand_pose(betas, orient.row(t).transpose(), pose.row(t).transpose(),
+                                    transl.row(t).transpose()));
+    EXPECT_EQ(motion.joints.row(t),
+              Eigen::Map<const Eigen::RowVectorXf>(p.joints.data(), p.joints.size()));
+    EXPECT_EQ(motion.verts.row(t),
+              Eigen::Map<const Eigen::RowVectorXf>(p.verts.data(), p.verts.size()));
+  }
+  EXPECT_NE(motion.joints.row(0), motion.joints.row(2));
+  EXPECT_THROW(pose_hand_motion(m, betas, orient, pose.topRows(2), transl), Error);
+  EXPECT_THROW(pose_hand_motion(m, betas, orient, pose, transl.topRows(1)), Error);
+}
+
 TEST(PoseHand, ZeroPoseIsTemplate) {
   check_zero_pose(test::make_test_hand());
 }

@@ -17,11 +17,6 @@
 
 namespace gears {
 
-/// Poses the hand per frame from MANO-style parameters (betas #S, orient #T by 3, pose #T by 45,
-/// transl #T by 3) into joints and vertices.
-HandMotion pose_motion(const HandModel& hand, const Eigen::VectorXf& betas, const Points& orient,
-                       const MatrixXfR& pose, const Points& transl);
-
 /// The task's known hand shape: its hand_betas when they fit `hand`, else empty (unknown).
 Eigen::VectorXf known_shape(const HandModel& hand, const Sequence& task);
 

@@ -16,6 +16,7 @@
 #include "gears/geometry/mesh_query.hpp"
 #include "gears/geometry/triangle_mesh.hpp"
 #include "gears/hand/hand_model.hpp"
+#include "gears/hand/pose_hand.hpp"
 #include "gears/sensors/object_surface.hpp"
 
 namespace gears {
@@ -47,12 +48,6 @@ class EvalObject {
   TriangleMesh m_mesh;
   std::unique_ptr<MeshQuery> m_query;
   std::unique_ptr<ObjectSurface> m_surface;
-};
-
-/// A hand motion of T frames, world frame.
-struct HandMotion {
-  MatrixXfR joints;  ///< #T by 63: 21 joints (DESIGN §3 order)
-  MatrixXfR verts;   ///< #T by 3V: mesh vertices (faces: the hand model's)
 };
 
 /// The metrics of one method on one sequence, in the report's units.

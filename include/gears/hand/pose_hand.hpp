@@ -48,4 +48,17 @@ Eigen::VectorXf pose_feature(const std::array<Mat3, kNumSkinJoints>& rotations);
 /// has more entries than the model has shape components.
 PosedHand pose_hand(const HandModel& model, const HandPose& pose);
 
+/// A hand motion of T frames, world frame.
+struct HandMotion {
+  MatrixXfR joints;  ///< #T by 63: 21 joints (DESIGN §3 order)
+  MatrixXfR verts;   ///< #T by 3V: mesh vertices (faces: the hand model's)
+  /// Stores one posed hand in row t (the rows must exist).
+  void set_frame(int t, const PosedHand& posed);
+};
+
+/// Poses the hand per frame from DESIGN §4's hand keys (betas #S, orient #T by 3, pose #T by
+/// 45, transl #T by 3) into joints and vertices. Throws gears::Error when the rows differ.
+HandMotion pose_hand_motion(const HandModel& model, const Eigen::VectorXf& betas,
+                            const Points& orient, const MatrixXfR& pose, const Points& transl);
+
 }  // namespace gears
