@@ -55,7 +55,8 @@ void check_motion(const HandMotion& m, int T, int V, const char* what) {
 
 SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth,
                                  const Faces& hand_faces, const EvalObject& object,
-                                 const Trajectory& object_motion, const EvalOptions& options) {
+                                 const Trajectory& object_motion, const EvalOptions& options,
+                                 int grasp_frame) {
   options.validate();
   const int T = static_cast<int>(truth.joints.rows());
   GEARS_CHECK(T > 0, "eval: empty ground truth");
@@ -71,6 +72,11 @@ SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth
   m.joint_error = per_joint_error(pred.joints, truth.joints);
   for (double& e : m.joint_error) e *= 1e3;
   m.mpjpe = mpjpe_of(m.joint_error);
+  if (grasp_frame >= 0 && grasp_frame < T) {
+    m.held_frames = T - grasp_frame;
+    m.mpjpe_held =
+        1e3 * mpjpe(pred.joints.bottomRows(m.held_frames), truth.joints.bottomRows(m.held_frames));
+  }
   m.jitter = 1e3 * jitter(pred.joints);
 
   const Eigen::AlignedBox3f object_box = object.mesh().bounding_box();
@@ -129,7 +135,7 @@ MetricSummary summarize(const std::vector<SequenceMetrics>& rows, const std::str
   MetricSummary s;
   s.method = method;
   s.object = object;
-  double mp = 0, jit = 0, pd = 0, iv = 0, ci = 0, cr = 0;
+  double mp = 0, held = 0, jit = 0, pd = 0, iv = 0, ci = 0, cr = 0;
   for (const SequenceMetrics& r : rows) {
     ++s.sequences;
     s.frames += r.frames;
@@ -137,6 +143,8 @@ MetricSummary summarize(const std::vector<SequenceMetrics>& rows, const std::str
     s.mesh_frames += r.mesh_frames;
     s.contact_frames += r.contact_frames;
     mp += r.mpjpe * r.frames;
+    s.held_frames += r.held_frames;
+    held += r.held_frames ? r.mpjpe_held * r.held_frames : 0.0;
     jit += r.jitter_frames ? r.jitter * r.jitter_frames : 0.0;
     pd += r.penetration_depth * r.mesh_frames;
     iv += r.intersection_volume * r.mesh_frames;
@@ -146,6 +154,7 @@ MetricSummary summarize(const std::vector<SequenceMetrics>& rows, const std::str
   const double nan = std::numeric_limits<double>::quiet_NaN();
   auto mean = [nan](double sum, int n) { return n > 0 ? sum / n : nan; };
   s.mpjpe = mean(mp, s.frames);
+  s.mpjpe_held = mean(held, s.held_frames);
   s.joint_error = pooled_joint_error(rows, s.frames);
   s.jitter = mean(jit, s.jitter_frames);
   s.penetration_depth = mean(pd, s.mesh_frames);
@@ -258,8 +267,8 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
     const Sequence task = task_of(clip, options.known_shape);
 
     auto add_row = [&](const std::string& method, const HandMotion& pred) {
-      SequenceMetrics r =
-          measure_sequence(pred, truth, right_hand.faces, object, object_motion, options.metrics);
+      SequenceMetrics r = measure_sequence(pred, truth, right_hand.faces, object, object_motion,
+                                           options.metrics, entry.grasp_frame);
       r.method = method;
       r.sequence = entry.file;
       r.object = entry.object;

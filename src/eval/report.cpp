@@ -83,6 +83,13 @@ std::vector<double> read_numbers(const nlohmann::json& j, const char* key,
   return out;
 }
 
+/// The held-frame MPJPE, absent in reports written before it existed (then 0 frames, NaN).
+void read_held(const nlohmann::json& j, const std::string& where, int& frames, double& mpjpe) {
+  frames = detail::json_find(j, "held_frames", where) ? read_int(j, "held_frames", where) : 0;
+  mpjpe =
+      frames ? read_number(j, "mpjpe_held_mm", where) : std::numeric_limits<double>::quiet_NaN();
+}
+
 nlohmann::json summary_json(const MetricSummary& s) {
   return {{"method", s.method},
           {"object", s.object},
@@ -92,6 +99,8 @@ nlohmann::json summary_json(const MetricSummary& s) {
           {"mesh_frames", s.mesh_frames},
           {"contact_frames", s.contact_frames},
           {"mpjpe_mm", number(s.mpjpe)},
+          {"held_frames", s.held_frames},
+          {"mpjpe_held_mm", number(s.mpjpe_held)},
           {"pd_mm", number(s.penetration_depth)},
           {"iv_cm3", number(s.intersection_volume)},
           {"ciou_pct", number(s.contact_iou)},
@@ -110,6 +119,7 @@ MetricSummary summary_from(const nlohmann::json& j, const std::string& where) {
   s.mesh_frames = read_int(j, "mesh_frames", where);
   s.contact_frames = read_int(j, "contact_frames", where);
   s.mpjpe = read_number(j, "mpjpe_mm", where);
+  read_held(j, where, s.held_frames, s.mpjpe_held);
   s.penetration_depth = read_number(j, "pd_mm", where);
   s.intersection_volume = read_number(j, "iv_cm3", where);
   s.contact_iou = read_number(j, "ciou_pct", where);
@@ -128,6 +138,8 @@ nlohmann::json row_json(const SequenceMetrics& r) {
           {"mesh_frames", r.mesh_frames},
           {"contact_frames", r.contact_frames},
           {"mpjpe_mm", number(r.mpjpe)},
+          {"held_frames", r.held_frames},
+          {"mpjpe_held_mm", number(r.mpjpe_held)},
           {"pd_mm", number(r.penetration_depth)},
           {"iv_cm3", number(r.intersection_volume)},
           {"ciou_pct", number(r.contact_iou)},
@@ -146,6 +158,7 @@ SequenceMetrics row_from(const nlohmann::json& j, const std::string& where) {
   r.mesh_frames = read_int(j, "mesh_frames", where);
   r.contact_frames = read_int(j, "contact_frames", where);
   r.mpjpe = read_number(j, "mpjpe_mm", where);
+  read_held(j, where, r.held_frames, r.mpjpe_held);
   r.penetration_depth = read_number(j, "pd_mm", where);
   r.intersection_volume = read_number(j, "iv_cm3", where);
   r.contact_iou = read_number(j, "ciou_pct", where);
@@ -168,17 +181,17 @@ const MetricSummary* find_overall(const EvalReport& r, const std::string& method
 }
 
 std::string table_header() {
-  return "| method | sequences | frames | MPJPE (mm) ↓ | PD (mm) ↓ | IV (cm³) ↓ | C-IoU (%) ↑ | "
-         "jitter (mm/frame²) ↓ | contact ratio (%) |\n"
-         "|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  return "| method | sequences | frames | MPJPE (mm) ↓ | MPJPE held (mm) ↓ | PD (mm) ↓ | "
+         "IV (cm³) ↓ | C-IoU (%) ↑ | jitter (mm/frame²) ↓ | contact ratio (%) |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
 }
 
 std::string table_row(const std::string& label, const MetricSummary& s) {
   std::ostringstream o;
   o << "| " << label << " | " << s.sequences << " | " << s.frames << " | " << fixed(s.mpjpe, 2)
-    << " | " << fixed(s.penetration_depth, 2) << " | " << fixed(s.intersection_volume, 2) << " | "
-    << fixed(s.contact_iou, 1) << " | " << fixed(s.jitter, 2) << " | " << fixed(s.contact_ratio, 1)
-    << " |\n";
+    << " | " << fixed(s.mpjpe_held, 2) << " | " << fixed(s.penetration_depth, 2) << " | "
+    << fixed(s.intersection_volume, 2) << " | " << fixed(s.contact_iou, 1) << " | "
+    << fixed(s.jitter, 2) << " | " << fixed(s.contact_ratio, 1) << " |\n";
   return o.str();
 }
 
@@ -212,7 +225,7 @@ std::string overall_table_markdown(const EvalReport& report) {
   o << table_header();
   for (const MetricSummary& s : report.overall) o << table_row(s.method, s);
   const PaperFigures p;
-  o << "| *GEARS, paper Table 1 — GRAB, not this data* | – | – | " << fixed(p.mpjpe, 2) << " | "
+  o << "| *GEARS, paper Table 1 — GRAB, not this data* | – | – | " << fixed(p.mpjpe, 2) << " | – | "
     << fixed(p.penetration_depth, 2) << " | " << fixed(p.intersection_volume, 2) << " | "
     << fixed(p.contact_iou, 1) << " | – | – |\n";
   return o.str();
@@ -253,6 +266,8 @@ std::string report_markdown(const EvalReport& report) {
       << check(r_init <= 0.8) << " |\n"
       << "| MPJPE gears / relaxed hand ≤ 0.5 | " << fixed(r_relaxed, 3) << " | "
       << check(r_relaxed <= 0.5) << " |\n"
+      << "| (not a check) MPJPE held gears / JointInitNet alone | "
+      << fixed(full->mpjpe_held / init->mpjpe_held, 3) << " | – |\n"
       << "| PD gears ≤ JointInitNet alone (mm) | " << fixed(full->penetration_depth, 2) << " vs "
       << fixed(init->penetration_depth, 2) << " | "
       << check(full->penetration_depth <= init->penetration_depth) << " |\n"
@@ -265,9 +280,9 @@ std::string report_markdown(const EvalReport& report) {
   }
 
   o << "## Per object\n\n"
-    << "| object | method | sequences | frames | MPJPE (mm) | PD (mm) | IV (cm³) | C-IoU (%) | "
-       "jitter (mm/frame²) | contact ratio (%) |\n"
-       "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    << "| object | method | sequences | frames | MPJPE (mm) | MPJPE held (mm) | PD (mm) | "
+       "IV (cm³) | C-IoU (%) | jitter (mm/frame²) | contact ratio (%) |\n"
+       "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   std::vector<std::string> objects;
   for (const MetricSummary& s : report.per_object)
     if (std::find(objects.begin(), objects.end(), s.object) == objects.end())
@@ -280,36 +295,51 @@ std::string report_markdown(const EvalReport& report) {
   return o.str();
 }
 
+namespace {
+
+/// One sequence's row with the fields of a summary (one sequence), for the CSV's one layout.
+MetricSummary as_summary(const SequenceMetrics& r) {
+  MetricSummary s;
+  s.method = r.method;
+  s.object = r.object;
+  s.sequences = 1;
+  s.frames = r.frames;
+  s.held_frames = r.held_frames;
+  s.jitter_frames = r.jitter_frames;
+  s.mesh_frames = r.mesh_frames;
+  s.contact_frames = r.contact_frames;
+  s.mpjpe = r.mpjpe;
+  s.mpjpe_held = r.mpjpe_held;
+  s.penetration_depth = r.penetration_depth;
+  s.intersection_volume = r.intersection_volume;
+  s.contact_iou = r.contact_iou;
+  s.jitter = r.jitter;
+  s.contact_ratio = r.contact_ratio;
+  s.joint_error = r.joint_error;
+  return s;
+}
+
+}  // namespace
+
 std::string report_csv(const EvalReport& report) {
   std::ostringstream o;
   o << "level,method,object,sequence,sequences,frames,mesh_frames,contact_frames,mpjpe_mm,pd_mm,"
        "iv_cm3,ciou_pct,jitter_mm_per_frame2,contact_ratio_pct";
   for (const char* name : kJointNames) o << ",error_" << name << "_mm";
-  o << '\n';
-  auto line = [&](const std::string& level, const std::string& method, const std::string& object,
-                  const std::string& sequence, int sequences, int frames, int mesh_frames,
-                  int contact_frames, double mp, double pd, double iv, double ci, double jit,
-                  double cr, const std::vector<double>& joint_error) {
-    o << level << ',' << csv_field(method) << ',' << csv_field(object) << ',' << csv_field(sequence)
-      << ',' << sequences << ',' << frames << ',' << mesh_frames << ',' << contact_frames << ','
-      << csv_number(mp) << ',' << csv_number(pd) << ',' << csv_number(iv) << ',' << csv_number(ci)
-      << ',' << csv_number(jit) << ',' << csv_number(cr);
+  o << ",held_frames,mpjpe_held_mm\n";
+  auto line = [&](const std::string& level, const MetricSummary& s, const std::string& sequence) {
+    o << level << ',' << csv_field(s.method) << ',' << csv_field(s.object) << ','
+      << csv_field(sequence) << ',' << s.sequences << ',' << s.frames << ',' << s.mesh_frames << ','
+      << s.contact_frames << ',' << csv_number(s.mpjpe) << ',' << csv_number(s.penetration_depth)
+      << ',' << csv_number(s.intersection_volume) << ',' << csv_number(s.contact_iou) << ','
+      << csv_number(s.jitter) << ',' << csv_number(s.contact_ratio);
     for (size_t k = 0; k < kJointNames.size(); ++k)
-      o << ',' << (k < joint_error.size() ? csv_number(joint_error[k]) : std::string());
-    o << '\n';
+      o << ',' << (k < s.joint_error.size() ? csv_number(s.joint_error[k]) : std::string());
+    o << ',' << s.held_frames << ',' << csv_number(s.mpjpe_held) << '\n';
   };
-  for (const MetricSummary& s : report.overall)
-    line("overall", s.method, "", "", s.sequences, s.frames, s.mesh_frames, s.contact_frames,
-         s.mpjpe, s.penetration_depth, s.intersection_volume, s.contact_iou, s.jitter,
-         s.contact_ratio, s.joint_error);
-  for (const MetricSummary& s : report.per_object)
-    line("object", s.method, s.object, "", s.sequences, s.frames, s.mesh_frames, s.contact_frames,
-         s.mpjpe, s.penetration_depth, s.intersection_volume, s.contact_iou, s.jitter,
-         s.contact_ratio, s.joint_error);
-  for (const SequenceMetrics& r : report.rows)
-    line("sequence", r.method, r.object, r.sequence, 1, r.frames, r.mesh_frames, r.contact_frames,
-         r.mpjpe, r.penetration_depth, r.intersection_volume, r.contact_iou, r.jitter,
-         r.contact_ratio, r.joint_error);
+  for (const MetricSummary& s : report.overall) line("overall", s, "");
+  for (const MetricSummary& s : report.per_object) line("object", s, "");
+  for (const SequenceMetrics& r : report.rows) line("sequence", as_summary(r), r.sequence);
   return o.str();
 }
 

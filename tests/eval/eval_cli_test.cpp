@@ -165,6 +165,10 @@ TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
     EXPECT_EQ(r.overall[i].sequences, test_clips) << expected[i];
     EXPECT_TRUE(std::isfinite(r.overall[i].mpjpe)) << expected[i];
     EXPECT_TRUE(std::isfinite(r.overall[i].penetration_depth)) << expected[i];
+    // The dataset's clips carry their grasp frame: the held frames are measured too.
+    EXPECT_GT(r.overall[i].held_frames, 0) << expected[i];
+    EXPECT_LT(r.overall[i].held_frames, r.overall[i].frames) << expected[i];
+    EXPECT_TRUE(std::isfinite(r.overall[i].mpjpe_held)) << expected[i];
   }
   EXPECT_EQ(r.options.frame_step, 2);
   EXPECT_DOUBLE_EQ(r.overall[0].mpjpe, 0.0);  // the truth against itself

@@ -194,6 +194,13 @@ TEST(EvalMetrics, JointErrorAndJitterInMillimetres) {
   const SequenceMetrics a = measure_sequence(accel, truth, hand_box_faces(), object, motion, o);
   EXPECT_NEAR(a.jitter, 2.0, 1e-3);
   EXPECT_EQ(a.jitter_frames, 3);
+  // From grasp frame 3 on: the held frames' own MPJPE; none without a grasp frame.
+  const SequenceMetrics h = measure_sequence(pred, truth, hand_box_faces(), object, motion, o, 3);
+  EXPECT_EQ(h.held_frames, 2);
+  EXPECT_NEAR(h.mpjpe_held, (std::sqrt(25.0 + 81.0) + std::sqrt(25.0 + 256.0)) / 2, 1e-3);
+  EXPECT_NEAR(h.mpjpe, m.mpjpe, 1e-12);
+  EXPECT_EQ(m.held_frames, 0);
+  EXPECT_TRUE(std::isnan(m.mpjpe_held));
   // Shapes are checked.
   HandMotion short_pred = pred;
   short_pred.joints.conservativeResize(4, 63);
@@ -211,7 +218,11 @@ TEST(EvalSummary, FrameWeightedMeans) {
   c.frames = 20, c.jitter_frames = 18, c.mesh_frames = 10, c.contact_frames = 6;
   c.mpjpe = 2, c.jitter = 1, c.penetration_depth = 0, c.intersection_volume = 0,
   c.contact_iou = 100, c.contact_ratio = 60;
+  a.held_frames = 4, a.mpjpe_held = 0.5;  // c has none: it does not count
+  b.held_frames = 12, b.mpjpe_held = 4.5;
   const MetricSummary s = summarize({a, b, c}, "m", "mug");
+  EXPECT_EQ(s.held_frames, 16);
+  EXPECT_NEAR(s.mpjpe_held, (4 * 0.5 + 12 * 4.5) / 16, 1e-12);
   EXPECT_EQ(s.method, "m");
   EXPECT_EQ(s.object, "mug");
   EXPECT_EQ(s.sequences, 3);

@@ -25,6 +25,7 @@ SequenceMetrics row(const std::string& method, const std::string& seq, const std
   r.frames = 12, r.jitter_frames = 10, r.mesh_frames = 6, r.contact_frames = contact_frames;
   r.mpjpe = mpjpe, r.penetration_depth = mpjpe / 3, r.intersection_volume = mpjpe / 7;
   r.contact_iou = ciou, r.jitter = 0.123456789, r.contact_ratio = 50;
+  r.held_frames = 6, r.mpjpe_held = mpjpe - 1;  // the last 6 frames, 1 mm better
   // Joint k errs (k + 1) / 11 × MPJPE: their mean is the MPJPE.
   for (int k = 0; k < 21; ++k) r.joint_error.push_back(mpjpe * (k + 1) / 11.0);
   return r;
@@ -81,12 +82,16 @@ TEST(EvalReport, JsonRoundTripKeepsEveryNumber) {
     expect_same(back.rows[i].contact_iou, r.rows[i].contact_iou);
     expect_same(back.rows[i].jitter, r.rows[i].jitter);
     EXPECT_EQ(back.rows[i].joint_error, r.rows[i].joint_error);
+    EXPECT_EQ(back.rows[i].held_frames, 6);
+    expect_same(back.rows[i].mpjpe_held, r.rows[i].mpjpe_held);
   }
   ASSERT_EQ(back.overall.size(), r.overall.size());
   for (size_t i = 0; i < r.overall.size(); ++i) {
     expect_same(back.overall[i].mpjpe, r.overall[i].mpjpe);
     expect_same(back.overall[i].contact_iou, r.overall[i].contact_iou);
     expect_same(back.overall[i].intersection_volume, r.overall[i].intersection_volume);
+    EXPECT_EQ(back.overall[i].held_frames, 12);
+    EXPECT_NEAR(back.overall[i].mpjpe_held, r.overall[i].mpjpe - 1, 1e-12);
     ASSERT_EQ(back.overall[i].joint_error.size(), 21u);
     for (int k = 0; k < 21; ++k)
       EXPECT_NEAR(back.overall[i].joint_error[k], r.overall[i].mpjpe * (k + 1) / 11.0, 1e-9);
@@ -107,10 +112,17 @@ TEST(EvalReport, ReportsWithoutPerJointErrorsStillRead) {
   // Markdown leaves the per-joint table out.
   nlohmann::json j = nlohmann::json::parse(report_json(sample_report()));
   for (const char* part : {"overall", "per_object", "sequences"})
-    for (nlohmann::json& s : j[part]) s.erase("joint_error_mm");
+    for (nlohmann::json& s : j[part]) {
+      s.erase("joint_error_mm");
+      s.erase("held_frames");  // and before the held-frame MPJPE
+      s.erase("mpjpe_held_mm");
+    }
   EvalReport old = parse_report_json(j.dump());
   EXPECT_TRUE(old.rows.front().joint_error.empty());
+  EXPECT_EQ(old.rows.front().held_frames, 0);
+  EXPECT_TRUE(std::isnan(old.rows.front().mpjpe_held));
   old.summarize_rows();
+  EXPECT_TRUE(std::isnan(old.overall.front().mpjpe_held));
   EXPECT_TRUE(old.overall.front().joint_error.empty());
   EXPECT_EQ(report_markdown(old).find("## Per joint"), std::string::npos);
   j["sequences"][0]["joint_error_mm"] = "many";
@@ -132,21 +144,27 @@ TEST(EvalReport, CsvAndMarkdown) {
   EXPECT_EQ(overall, 3);
   EXPECT_EQ(sequences, 6);
   EXPECT_NE(csv.find(",contact_ratio_pct,error_wrist_mm,"), std::string::npos);
-  EXPECT_NE(csv.find(",error_pinky_tip_mm\n"), std::string::npos);
+  EXPECT_NE(csv.find(",error_pinky_tip_mm,held_frames,mpjpe_held_mm\n"), std::string::npos);
   // gears: the mean of 2.5 and 5 mm, its pinky tip (joint 20) 21/11 of that.
   EXPECT_NE(csv.find("overall,gears,,,2,24,12,"), std::string::npos) << csv;
   const size_t gears_line = csv.find("overall,gears,");
   const std::string gears_row = csv.substr(gears_line, csv.find('\n', gears_line) - gears_line);
-  EXPECT_EQ(std::count(gears_row.begin(), gears_row.end(), ','), 13 + 21);
-  EXPECT_NE(gears_row.find(",7.15909091"), std::string::npos) << gears_row;
+  EXPECT_EQ(std::count(gears_row.begin(), gears_row.end(), ','), 13 + 21 + 2);
+  EXPECT_NE(gears_row.find(",7.15909091,"), std::string::npos) << gears_row;
+  EXPECT_NE(gears_row.find(",12,2.75"), std::string::npos) << gears_row;  // held 1.5 and 4 mm
 
   const std::string md = report_markdown(r);
   EXPECT_NE(md.find("paper Table 1"), std::string::npos);
-  EXPECT_NE(md.find("| 7.24 | 4.36 | 2.24 | 22.7 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 7.24 | – | 4.36 | 2.24 | 22.7 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| gears | 2 | 24 | 3.75 | 2.75 |"), std::string::npos) << md;
   EXPECT_NE(md.find("Issue 6 checks"), std::string::npos);
   EXPECT_NE(md.find("| JointInitNet alone |"), std::string::npos);
   // gears 2.5/5 mm vs init 7.5/10 mm: overall ratio 3.75 / 8.75 < 0.8, met.
   EXPECT_NE(md.find("| MPJPE gears / JointInitNet alone ≤ 0.8 | 0.429 | yes |"), std::string::npos)
+      << md;
+  // Held frames: gears 2.75 mm against 7.75 mm, a figure beside the checks rather than one.
+  EXPECT_NE(md.find("| (not a check) MPJPE held gears / JointInitNet alone | 0.355 | – |"),
+            std::string::npos)
       << md;
   // Per joint: the thumb tip (joint 16) errs 17/11 of 3.75 (gears) and 8.75 mm (init).
   EXPECT_NE(md.find("| joint | gears | JointInitNet alone | relaxed hand |"), std::string::npos);

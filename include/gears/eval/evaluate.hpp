@@ -55,11 +55,15 @@ struct SequenceMetrics {
   std::string method;
   std::string sequence;  ///< sequence file, relative to the dataset
   std::string object;
-  int frames = 0;                   ///< frames of MPJPE
-  int jitter_frames = 0;            ///< frames with an acceleration (frames − 2, at least 0)
-  int mesh_frames = 0;              ///< frames measured for PD, IV and contact ratio (frame_step)
-  int contact_frames = 0;           ///< of them, those with ground-truth contact (C-IoU's frames)
-  double mpjpe = 0;                 ///< mm, 21 joints, world frame
+  int frames = 0;          ///< frames of MPJPE
+  int jitter_frames = 0;   ///< frames with an acceleration (frames − 2, at least 0)
+  int mesh_frames = 0;     ///< frames measured for PD, IV and contact ratio (frame_step)
+  int contact_frames = 0;  ///< of them, those with ground-truth contact (C-IoU's frames)
+  double mpjpe = 0;        ///< mm, 21 joints, world frame
+  /// Frames from the clip's grasp frame on (the hold and carry; DatasetEntry::grasp_frame), where
+  /// the reach's random start (paper §3.5) no longer shows; 0 when the clip has none.
+  int held_frames = 0;
+  double mpjpe_held = std::numeric_limits<double>::quiet_NaN();  ///< mm over the held frames
   std::vector<double> joint_error;  ///< mm per joint (DESIGN §3 order), mean over frames
   double penetration_depth = 0;     ///< mm, per-frame maximum depth, mean over mesh frames
   double intersection_volume = 0;   ///< cm³, mean over mesh frames
@@ -74,22 +78,24 @@ struct SequenceMetrics {
 /// depth (largest depth of a vertex inside), the intersection volume (voxels inside both
 /// closed meshes), the contact maps (object samples within contact_threshold of a hand vertex)
 /// of prediction and truth, and whether the hand touches (a vertex within the threshold or
-/// inside). method/sequence/object are left empty. Throws gears::Error on mismatched shapes.
+/// inside). `grasp_frame` ≥ 0: MPJPE also over the frames from it on (mpjpe_held). method/
+/// sequence/object are left empty. Throws gears::Error on mismatched shapes.
 SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth,
                                  const Faces& hand_faces, const EvalObject& object,
-                                 const Trajectory& object_motion, const EvalOptions& options = {});
+                                 const Trajectory& object_motion, const EvalOptions& options = {},
+                                 int grasp_frame = -1);
 
 /// Frame-weighted means of a set of rows (one method; one object or all): every metric is the
 /// mean over all frames the rows counted for it, pooled — i.e. the mean over sequences
-/// weighted by frames (MPJPE), jitter_frames (jitter), mesh_frames (PD, IV, contact ratio)
-/// and contact_frames (C-IoU). A metric without frames is NaN.
+/// weighted by frames (MPJPE), held_frames (MPJPE held), jitter_frames (jitter), mesh_frames
+/// (PD, IV, contact ratio) and contact_frames (C-IoU). A metric without frames is NaN.
 struct MetricSummary {
   std::string method;
   std::string object;  ///< empty: every object
   int sequences = 0;
-  int frames = 0, jitter_frames = 0, mesh_frames = 0, contact_frames = 0;
-  double mpjpe = 0, penetration_depth = 0, intersection_volume = 0, contact_iou = 0, jitter = 0,
-         contact_ratio = 0;
+  int frames = 0, held_frames = 0, jitter_frames = 0, mesh_frames = 0, contact_frames = 0;
+  double mpjpe = 0, mpjpe_held = 0, penetration_depth = 0, intersection_volume = 0, contact_iou = 0,
+         jitter = 0, contact_ratio = 0;
   /// mm per joint, weighted by frames like MPJPE; empty when a row has none (an old report).
   std::vector<double> joint_error;
 };

@@ -28,11 +28,13 @@ std::string overall_table_markdown(const EvalReport& report);
 /// CSV, one line per summary and per sequence: level (overall|object|sequence), method,
 /// object, sequence, sequences, frames, mesh_frames, contact_frames, mpjpe_mm, pd_mm, iv_cm3,
 /// ciou_pct, jitter_mm_per_frame2, contact_ratio_pct, then error_<joint>_mm for the 21 joints
-/// (DESIGN §3 order, kJointNames). NaN or a missing value is written as an empty field.
+/// (DESIGN §3 order, kJointNames), then held_frames and mpjpe_held_mm. NaN or a missing value
+/// is written as an empty field.
 std::string report_csv(const EvalReport& report);
 
 /// JSON: dataset, split, options, methods, overall, per_object, sequences, paper_grab; each
-/// summary and sequence also holds joint_error_mm (21 numbers; optional when read back).
+/// summary and sequence also holds joint_error_mm (21 numbers), held_frames and mpjpe_held_mm
+/// (all optional when read back: reports written before them parse).
 /// NaN is written as null.
 std::string report_json(const EvalReport& report);
 /// Parses report_json's output back (null → NaN). Throws gears::Error naming `source` and
