@@ -29,6 +29,7 @@ void add_grasp_command(CLI::App& app) {
   static uint64_t seed = 0, object_seed = 0;
   static double size = 0.1;
   static float betas_std = 0.0f;
+  static float sdf_pitch = 0.0f;
   cmd->add_option("MESH", mesh_path, "object mesh (obj, ply, stl, off, glb; closed)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--kind", kind,
@@ -55,6 +56,9 @@ void add_grasp_command(CLI::App& app) {
   cmd->add_option("--max-batches", max_batches, "give up after this many batches (default 16)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--threads", threads, "LibTorch threads (default 2)")->check(CLI::PositiveNumber);
+  cmd->add_option("--sdf-pitch", sdf_pitch,
+                  "spacing of the signed-distance grid the optimisation reads, m (default 0: "
+                  "the object's extent / 32 within 2.5-5 mm; finer for thin walls)");
   cmd->callback([] {
     namespace fs = std::filesystem;
     GEARS_CHECK(fs::path(output).extension() == ".npz", "grasp: output '", output,
@@ -62,6 +66,7 @@ void add_grasp_command(CLI::App& app) {
     GEARS_CHECK(mesh_path.empty() != kind.empty(),
                 "grasp: give either a MESH file or --kind NAME (a procedural object)");
     GEARS_CHECK(betas_std >= 0, "grasp: --betas-std must be ≥ 0, got ", betas_std);
+    GEARS_CHECK(sdf_pitch >= 0, "grasp: --sdf-pitch must be ≥ 0 m (0: automatic), got ", sdf_pitch);
     torch::set_num_threads(threads);
     std::string name, obj_mesh;
     TriangleMesh object;
@@ -93,6 +98,7 @@ void add_grasp_command(CLI::App& app) {
     o.batch_size = batch;
     o.max_batches = max_batches;
     o.betas_std = betas_std;
+    o.sdf_pitch = sdf_pitch;
     ProgressBar bar(count, "grasp " + name, "grasps");
     int shown = 0;
     GraspSynthesisStats st;
@@ -118,7 +124,11 @@ void add_grasp_command(CLI::App& app) {
     write_static_grasps(output, file);
     log_info("grasp: " + std::to_string(K) + " grasps of '" + name + "' (" +
              std::to_string(st.tried) + " candidates, " + std::to_string(st.accepted) +
-             " accepted, " + std::to_string(st.duplicates) + " duplicates) -> " + output);
+             " accepted, " + std::to_string(st.duplicates) +
+             " duplicates; rejected: " + std::to_string(st.rejected_penetration) + " too deep, " +
+             std::to_string(st.rejected_contacts) + " too few contacts, " +
+             std::to_string(st.rejected_volume) + " too much volume, " +
+             std::to_string(st.rejected_support) + " below the support plane) -> " + output);
     if (K < count)
       log_warn("grasp: found " + std::to_string(K) + " of " + std::to_string(count) +
                " grasps; raise --max-batches or check that the mesh is closed and in metres");

@@ -94,6 +94,10 @@ void add_make_data_command(CLI::App& app) {
   cmd->add_option("--betas-std", o.grasp.betas_std,
                   "σ of each hand-shape coefficient, drawn per grasp (0: the mean hand)")
       ->capture_default_str();
+  cmd->add_option("--sdf-pitch", o.grasp.sdf_pitch,
+                  "signed-distance grid spacing of grasp synthesis, m (0: each object's extent "
+                  "/ 32 within 2.5-5 mm; 0.0025 doubles thin-walled mugs' acceptance)")
+      ->capture_default_str();
   cmd->add_option("--unit", a.unit, "unit of the mesh files in --objects DIR: m, cm or mm")
       ->capture_default_str();
   cmd->add_option("--static-grasps", o.static_grasps,

@@ -636,6 +636,8 @@ void MakeDataOptions::validate() const {
               "make-data: --kinds selects procedural objects; give --objects N");
   (void)procedural_kinds(*this);
   GEARS_CHECK(grasp.betas_std >= 0, "make-data: --betas-std must be ≥ 0, got ", grasp.betas_std);
+  GEARS_CHECK(grasp.sdf_pitch >= 0, "make-data: --sdf-pitch must be ≥ 0 m (0: automatic), got ",
+              grasp.sdf_pitch);
   GEARS_CHECK(size_transfers >= 0 && size_transfers < 256,
               "make-data: --size-transfers must be in [0, 255], got ", size_transfers);
   GEARS_CHECK(transfer_min_scale > 0 && transfer_max_scale >= transfer_min_scale,

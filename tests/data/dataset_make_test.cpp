@@ -328,6 +328,18 @@ TEST(DatasetMake, UnknownKindIsNamedWithTheValidOnes) {
   o.num_objects = 0;
   o.objects_dir = GEARS_SOURCE_DIR;
   EXPECT_THROW(o.validate(), Error);
+  // A negative SDF pitch would silently mean "automatic": an error naming the flag.
+  o.kinds.clear();
+  o.num_objects = 2;
+  o.objects_dir.clear();
+  o.validate();
+  o.grasp.sdf_pitch = -0.001f;
+  try {
+    o.validate();
+    ADD_FAILURE() << "a negative --sdf-pitch passed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--sdf-pitch"), std::string::npos) << e.what();
+  }
 }
 
 // The real grasp synthesiser with varied hand shapes: every clip records the shape its grasp

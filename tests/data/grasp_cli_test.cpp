@@ -56,5 +56,28 @@ TEST(GraspCli, ProceduralKindToStaticGraspFile) {
   EXPECT_NE(err.find("mug"), std::string::npos) << err;
 }
 
+TEST(GraspCli, SdfPitchReachesTheOptimisation) {
+  // A 12 cm ball: automatic pitch 3.75 mm; 2.5 mm reads another grid, so other grasps.
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const fs::path dir = fs::path(GEARS_BINARY_DIR) / "tmp_data_tests" / "grasp_cli_pitch";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path log = dir / "log.txt";
+  const std::string args =
+      "grasp --kind sphere --size 0.12 --count 1 --batch 8 --max-batches 2 --seed 4 --threads 1 ";
+  ASSERT_EQ(run(args + "-o '" + (dir / "auto.npz").string() + "'", log), 0) << text(log);
+  ASSERT_EQ(run(args + "--sdf-pitch 0.0025 -o '" + (dir / "fine.npz").string() + "'", log), 0)
+      << text(log);
+  const std::string printed = text(log);
+  EXPECT_NE(printed.find("rejected:"), std::string::npos) << printed;  // the breakdown
+  const StaticGraspFile a = read_static_grasps((dir / "auto.npz").string());
+  const StaticGraspFile b = read_static_grasps((dir / "fine.npz").string());
+  ASSERT_EQ(a.grasps.size(), 1u);
+  ASSERT_EQ(b.grasps.size(), 1u);
+  EXPECT_GT((a.grasps[0].pose - b.grasps[0].pose).cwiseAbs().maxCoeff(), 1e-4f);
+  EXPECT_EQ(run(args + "--sdf-pitch -1 -o '" + (dir / "bad.npz").string() + "'", log), 2);
+  EXPECT_NE(text(log).find("--sdf-pitch"), std::string::npos) << text(log);
+}
+
 }  // namespace
 }  // namespace gears
