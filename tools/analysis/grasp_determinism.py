@@ -14,14 +14,12 @@ distance (mean over the 21 joints, in the wrist frame) is the floor no learner g
 Input distance: wrist place (mm) + wrist orientation (degrees), after the canonical turn.
 """
 import argparse
-import io
 import os
-import subprocess
 import sys
-import tempfile
-import zipfile
 
 import numpy as np
+
+from hand_pose_cli import DEFAULT_GEARS, posed_joints
 
 
 def rodrigues(r):
@@ -31,25 +29,6 @@ def rodrigues(r):
     k = r / th
     kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + np.sin(th) * kx + (1 - np.cos(th)) * kx @ kx
-
-
-def posed_joints(gears, grasps):
-    """(K, 21, 3) joints of the grasps' hands, from `gears hand pose`."""
-    with tempfile.TemporaryDirectory() as tmp:
-        params = os.path.join(tmp, 'params.npz')
-        with zipfile.ZipFile(params, 'w') as z:
-            for key, name in (('orient', 'hand_orient'), ('pose', 'hand_pose'),
-                              ('transl', 'hand_transl'), ('betas', 'hand_betas')):
-                if key == 'betas' and np.any(grasps['betas'] != grasps['betas'][0]):
-                    sys.exit('grasp_determinism: the grasps differ in hand shape; make them '
-                             'with the mean hand (gears grasp without --betas-std)')
-                value = grasps[key][0] if key == 'betas' else grasps[key]
-                b = io.BytesIO()
-                np.save(b, value.astype(np.float32))
-                z.writestr(name + '.npy', b.getvalue())
-        out = os.path.join(tmp, 'joints.npz')
-        subprocess.run([gears, '-q', 'hand', 'pose', params, '-o', out], check=True)
-        return np.load(out)['joints'].reshape(-1, 21, 3)
 
 
 def mesh_centre(path):
@@ -82,11 +61,14 @@ def main():
     ap.add_argument('grasps', help='npz as `gears grasp` writes, of a sphere or upright cylinder')
     ap.add_argument('--symmetry', choices=['sphere', 'z'], required=True,
                     help="sphere: any rotation about the object's origin; z: turns about z")
-    ap.add_argument('--gears', default=os.path.join(os.path.dirname(__file__), '..', '..',
-                                                    'build', 'apps', 'gears', 'gears'))
+    ap.add_argument('--gears', default=DEFAULT_GEARS, help='the gears executable')
     a = ap.parse_args()
     g = np.load(a.grasps)
-    joints = posed_joints(a.gears, g)
+    if np.any(g['betas'] != g['betas'][0]):
+        sys.exit('grasp_determinism: the grasps differ in hand shape; make them with the mean '
+                 'hand (gears grasp without --betas-std)')
+    joints = posed_joints(a.gears, hand_orient=g['orient'], hand_pose=g['pose'],
+                          hand_transl=g['transl'], hand_betas=g['betas'][0])
     mesh = os.path.join(os.path.dirname(os.path.abspath(a.grasps)), str(g['obj_mesh']))
     place, rot, local = canonical_inputs(g['orient'], joints, mesh_centre(mesh), a.symmetry)
     d_place = np.linalg.norm(place[:, None] - place[None], axis=2) * 1000

@@ -13,14 +13,12 @@ Right-hand clips only (the left ones are their mirror images and score the same)
 """
 import argparse
 import csv
-import io
 import json
 import os
-import subprocess
-import tempfile
-import zipfile
 
 import numpy as np
+
+from hand_pose_cli import DEFAULT_GEARS, posed_joints
 
 
 def quat(aa):
@@ -63,21 +61,12 @@ def mean_pose(hand_file):
     return p
 
 
-def save_npz(path, **arrays):
-    with zipfile.ZipFile(path, 'w') as z:
-        for k, v in arrays.items():
-            b = io.BytesIO()
-            np.save(b, np.asarray(v, dtype=np.float32))
-            z.writestr(k + '.npy', b.getvalue())
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0].replace('@brief ', ''))
     ap.add_argument('data', help='the gears dataset folder the report was made on')
     ap.add_argument('--report', help="report.csv of `gears eval`: its clips and their MPJPE")
     ap.add_argument('--split', default='test', help='without --report: the clips of this split')
-    ap.add_argument('--gears', default=os.path.join(os.path.dirname(__file__), '..', '..',
-                                                    'build', 'apps', 'gears', 'gears'))
+    ap.add_argument('--gears', default=DEFAULT_GEARS, help='the gears executable')
     a = ap.parse_args()
     settings = json.load(open(os.path.join(a.data, 'dataset.json')))['generator']['settings']
     ease = settings['sequence']['ease']
@@ -95,23 +84,18 @@ def main():
     if not report:
         raise SystemExit(f'reach_floor: no right-hand clips in {a.report or a.split}')
     curves, rows = [], []
-    with tempfile.TemporaryDirectory() as tmp:
-        for seq in sorted(report):
-            g = np.load(os.path.join(a.data, seq))
-            T, gf = g['joints'].shape[0], index[seq]
-            pose = g['hand_pose'].reshape(T, 15, 3).astype(float)
-            for t in range(gf):
-                u = t / gf
-                pose[t] = slerp(mean, pose[gf], min_jerk(u) if ease else u)
-            save_npz(os.path.join(tmp, 'p.npz'), hand_betas=g['hand_betas'],
-                     hand_orient=g['hand_orient'], hand_pose=pose.reshape(T, 45),
-                     hand_transl=g['hand_transl'])
-            subprocess.run([a.gears, '-q', 'hand', 'pose', os.path.join(tmp, 'p.npz'), '-o',
-                            os.path.join(tmp, 'j.npz')], check=True)
-            j = np.load(os.path.join(tmp, 'j.npz'))['joints'].reshape(T, 21, 3)
-            e = np.linalg.norm(j - g['joints'].reshape(T, 21, 3), axis=2).mean(1) * 1000
-            curves.append(e)
-            rows.append((e.mean(), report[seq].get('gears'), report[seq].get('JointInitNet alone')))
+    for seq in sorted(report):
+        g = np.load(os.path.join(a.data, seq))
+        T, gf = g['joints'].shape[0], index[seq]
+        pose = g['hand_pose'].reshape(T, 15, 3).astype(float)
+        for t in range(gf):
+            u = t / gf
+            pose[t] = slerp(mean, pose[gf], min_jerk(u) if ease else u)
+        j = posed_joints(a.gears, hand_betas=g['hand_betas'], hand_orient=g['hand_orient'],
+                         hand_pose=pose.reshape(T, 45), hand_transl=g['hand_transl'])
+        e = np.linalg.norm(j - g['joints'].reshape(T, 21, 3), axis=2).mean(1) * 1000
+        curves.append(e)
+        rows.append((e.mean(), report[seq].get('gears'), report[seq].get('JointInitNet alone')))
     c = np.array(curves)
     o = np.mean([r[0] for r in rows])
     print(f'{len(rows)} right-hand clips: reach-noise floor {o:.4f} mm')
