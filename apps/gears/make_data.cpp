@@ -96,7 +96,7 @@ void add_make_data_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--sdf-pitch", o.grasp.sdf_pitch,
                   "signed-distance grid spacing of grasp synthesis, m (0: each object's extent "
-                  "/ 32 within 2.5-5 mm; 0.0025 doubles thin-walled mugs' acceptance)")
+                  "/ 32 within 2.5-5 mm; 0.0025 about doubles thin-walled mugs' acceptance)")
       ->capture_default_str();
   cmd->add_option("--unit", a.unit, "unit of the mesh files in --objects DIR: m, cm or mm")
       ->capture_default_str();
