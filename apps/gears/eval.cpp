@@ -27,6 +27,7 @@ struct EvalArgs {
   std::vector<std::string> ablations;
   int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1, iterative = 0;
   double voxel_pitch = 0.005;
+  float penetration_weight = FitOptions().w_penetration;
   uint64_t seed = 0;
 };
 
@@ -71,6 +72,7 @@ void run(const EvalArgs& a) {
   so.write_vertices = true;
   so.seed = a.seed;
   so.hold_wrist_orientation = !a.fit_wrist_orientation;
+  so.fitting.w_penetration = a.penetration_weight;
   auto synth_with = [&](Checkpoint* ck) {
     return [ck, &hand, so](const Sequence& task, const TriangleMesh& mesh) {
       return synthesize(task, mesh, *ck, hand, so);
@@ -179,6 +181,11 @@ void add_eval_command(CLI::App& app) {
   cmd->add_flag("--unknown-shape", a.unknown_shape,
                 "Withhold the clips' hand_betas: every method predicts the mean hand and fitting "
                 "finds the shape (default: the shape is known, as the paper's target MANO hand)");
+  cmd->add_option("--penetration-weight", a.penetration_weight,
+                  "Weight of fitting's hand-object penetration term for the full model and "
+                  "JointInitNet alone (0: off, as in the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--no-progress", a.no_progress, "No progress bars");
   cmd->callback([] { run(a); });
 }

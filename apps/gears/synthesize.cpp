@@ -20,6 +20,7 @@ struct SynthesizeArgs {
   std::string task, out, model, mesh, hand, device;
   bool no_fit = false, verts = false, unknown_shape = false, fit_wrist_orientation = false;
   int window = 0, overlap = -1;
+  float penetration_weight = FitOptions().w_penetration;
   uint64_t seed = 0;
 };
 
@@ -45,6 +46,7 @@ void run(const SynthesizeArgs& a) {
   o.overlap = a.overlap;
   o.seed = a.seed;
   o.ignore_task_shape = a.unknown_shape;
+  o.fitting.w_penetration = a.penetration_weight;
   if (!a.unknown_shape && task.hand_betas.size() && task.hand_betas.size() != hand.num_betas())
     GEARS_FAIL(a.task, ": key 'hand_betas' has ", task.hand_betas.size(),
                " values but the hand model has ", hand.num_betas(),
@@ -83,6 +85,10 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_option("--overlap", a.overlap, "Frames shared by neighbouring windows (default: half)");
   cmd->add_option("--seed", a.seed, "Seed of the cube-sensor draws");
   cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
+  cmd->add_option("--penetration-weight", a.penetration_weight,
+                  "Weight of fitting's hand-object penetration term (0: off, as in the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--fit-wrist-orientation", a.fit_wrist_orientation,
                 "Let fitting change the hand's global orientation as in the paper (Eq. 13); by "
                 "default it keeps the task's wrist_orient");

@@ -64,6 +64,8 @@ MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::
       FitOptions fitting = with_known_shape(options.fitting, known_shape(hand, task));
       if (options.hold_wrist_orientation)
         fitting = with_fixed_orientation(fitting, task.wrist_orient);
+      if (fitting.w_penetration > 0)
+        fitting = with_object(fitting, object.penetration_field(), task.object_trajectory().poses);
       motions.push_back(fit_motion(hand, out.joints_init, task.wrist_pos, fitting));
     }
     return motions;

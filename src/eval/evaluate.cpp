@@ -16,6 +16,7 @@
 #include "gears/eval/metrics.hpp"
 #include "gears/geometry/voxelize.hpp"
 #include "gears/hand/default_hand.hpp"
+#include "gears/hand/fit_hand.hpp"
 #include "gears/hand/pose_hand.hpp"
 
 namespace fs = std::filesystem;
@@ -34,6 +35,11 @@ EvalObject::EvalObject(TriangleMesh mesh, const EvalOptions& options)
     : m_mesh(std::move(mesh)),
       m_query(std::make_unique<MeshQuery>(m_mesh)),
       m_surface(std::make_unique<ObjectSurface>(m_mesh, options.contact_samples, options.seed)) {}
+
+std::shared_ptr<const SdfGrid> EvalObject::penetration_field() const {
+  std::call_once(m_penetration_once, [this] { m_penetration = gears::penetration_field(m_mesh); });
+  return m_penetration;
+}
 
 namespace {
 

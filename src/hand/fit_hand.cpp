@@ -5,6 +5,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -112,7 +113,46 @@ Eigen::VectorXf estimate_betas(const HandModel& model, const MatrixXfR& joints,
   return beta.cast<float>();
 }
 
+/// The penetration term Σ_t Σ_v max(0, −φ_t(v))² (mm²) of `verts` ([T, V, 3], metres) as a
+/// tensor whose value is the energy and whose gradient is the energy's: φ and ∇φ come from
+/// the grid on the CPU, so autograd sees the term as linear in the vertices at this point.
+torch::Tensor penetration_term(const FitObject& object, const torch::Tensor& verts) {
+  const auto v = verts.detach().to(torch::kFloat32).contiguous();
+  auto grad = torch::zeros_like(v);
+  const int64_t T = v.size(0), V = v.size(1);
+  const float* pv = v.data_ptr<float>();
+  float* pg = grad.data_ptr<float>();
+  double energy = 0;
+  for (int64_t t = 0; t < T; ++t) {
+    const RigidTransform& pose = object.poses[static_cast<size_t>(t)];
+    const Mat3 R = pose.R.cast<float>();
+    const Vec3 o = pose.t.cast<float>();
+    for (int64_t i = 0; i < V; ++i) {
+      const int64_t at = 3 * (t * V + i);
+      const Vec3 q = R.transpose() * (Vec3(pv[at], pv[at + 1], pv[at + 2]) - o);
+      Vec3 g;
+      const float phi = object.sdf->value_and_gradient(q, &g);
+      if (phi >= 0) continue;
+      const double depth = -phi * kMm;
+      energy += depth * depth;
+      // d(depth²)/dv = 2·depth·(−kMm ∇φ), ∇φ turned into the world frame.
+      const Vec3 dv = static_cast<float>(-2.0 * depth * kMm) * (R * g);
+      pg[at] = dv.x();
+      pg[at + 1] = dv.y();
+      pg[at + 2] = dv.z();
+    }
+  }
+  const auto linear = (verts * grad.to(verts.dtype())).sum();
+  return linear - linear.detach() + energy;
+}
+
 }  // namespace
+
+std::shared_ptr<const SdfGrid> penetration_field(const TriangleMesh& mesh) {
+  const float extent = mesh.extent().maxCoeff();
+  const float pitch = std::clamp(extent / 64.0f, 1e-3f, 3e-3f);
+  return std::make_shared<const SdfGrid>(SdfGrid::build(mesh, pitch, 0.01f));
+}
 
 FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOptions& opt) {
   const int T = static_cast<int>(joints.rows());
@@ -145,6 +185,10 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     }
     transl0.row(t) = ik_translation(j, rest).transpose() / kTranslScale;
   }
+  const bool penetration = opt.w_penetration > 0 && opt.object.sdf;
+  if (penetration)
+    GEARS_CHECK(opt.object.poses.size() == static_cast<size_t>(T),
+                "fit_hand: ", opt.object.poses.size(), " object poses for ", T, " frames");
   const bool hold_orient = opt.fixed_orient.rows() > 0;
   if (hold_orient) {
     GEARS_CHECK(opt.fixed_orient.rows() == T, "fit_hand: ", opt.fixed_orient.rows(),
@@ -168,7 +212,20 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   const auto theta_all = from_matrix(theta0);
   auto orient = theta_all.index({Slice(), Slice(0, 3)}).clone().set_requires_grad(!hold_orient);
   auto pose = theta_all.index({Slice(), Slice(3)}).clone().set_requires_grad(true);
-  auto transl = from_matrix(transl0).set_requires_grad(true);
+  // With the wrist held, the translation follows from the shape: the orientation turns the hand
+  // about its rest wrist joint, so the wrist lands on fixed_wrist when transl = fixed_wrist −
+  // J₀(β).
+  const bool hold_wrist = opt.fixed_wrist.rows() > 0;
+  if (hold_wrist)
+    GEARS_CHECK(opt.fixed_wrist.rows() == T && opt.fixed_wrist.allFinite(),
+                "fit_hand: ", opt.fixed_wrist.rows(), " fixed wrist positions for ", T,
+                " frames (or NaN among them)");
+  auto transl = from_matrix(transl0).set_requires_grad(!hold_wrist);
+  const auto wrist_target = hold_wrist ? from_matrix(opt.fixed_wrist) : torch::Tensor();
+  auto translation = [&]() {  // metres, [T, 3]
+    if (!hold_wrist) return transl * kTranslScale;
+    return wrist_target - hand->rest_joints(betas).index({Slice(), 0});
+  };
   torch::Tensor lo, hi;
   if (model.has_joint_limits() && opt.w_limits > 0) {
     lo = hand->joint_limits().index({Slice(), 0});
@@ -180,7 +237,14 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   auto loss_fn = [&]() {
     ++res.evaluations;
     const auto theta = torch::cat({orient.unsqueeze(1), pose.view({T, 15, 3})}, 1);
-    const auto J = hand->joints(betas.expand({T, S}), theta, transl * kTranslScale);
+    torch::Tensor J, verts;
+    if (penetration) {
+      const TorchHandOutput posed = hand->forward(betas.expand({T, S}), theta, translation());
+      J = posed.joints;
+      verts = posed.verts;
+    } else {
+      J = hand->joints(betas.expand({T, S}), theta, translation());
+    }
     fitted = J;
     const auto Jmm = J * kMm;
     auto loss = (Jmm - target * kMm).pow(2).sum() / T;  // Eq. 13 data term
@@ -200,13 +264,14 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     if (lo.defined())
       loss = loss + opt.w_limits / T *
                         (torch::relu(pose - hi).pow(2) + torch::relu(lo - pose).pow(2)).sum();
+    if (penetration) loss = loss + opt.w_penetration / T * penetration_term(opt.object, verts);
     return loss;
   };
 
   std::vector<torch::Tensor> params;
   if (!hold_orient) params.push_back(orient);
   params.push_back(pose);
-  params.push_back(transl);
+  if (!hold_wrist) params.push_back(transl);
   if (opt.fit_betas && S > 0) params.push_back(betas);
   if (opt.adam_steps > 0) {
     torch::optim::Adam adam(params, torch::optim::AdamOptions(opt.adam_lr));
@@ -240,7 +305,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   for (int s = 0; s < S; ++s) res.betas[s] = betas[0][s].item<float>();
   res.orient = to_matrix(orient);
   res.pose = to_matrix(pose);
-  res.transl = to_matrix(transl * kTranslScale);
+  res.transl = to_matrix(translation());
   res.joints = to_matrix(fitted);
   res.mpjpe = gears::mpjpe(res.joints, joints);
   return res;
@@ -259,11 +324,21 @@ FitOptions with_fixed_orientation(FitOptions options, const Points& orient) {
   return options;
 }
 
+FitOptions with_object(FitOptions options, std::shared_ptr<const SdfGrid> sdf,
+                       std::vector<RigidTransform> poses) {
+  if (options.w_penetration > 0 && sdf) options.object = {std::move(sdf), std::move(poses)};
+  return options;
+}
+
 FitResult fit_hand_on_wrist(const HandModel& model, const MatrixXfR& joints,
                             const Points& wrist_pos, const FitOptions& options) {
   GEARS_CHECK(wrist_pos.rows() == joints.rows(), "fit_hand_on_wrist: ", wrist_pos.rows(),
               " wrist positions for ", joints.rows(), " frames of joints");
-  FitResult fit = fit_hand(model, joints, options);
+  FitOptions held = options;
+  // The penetration term would push the whole hand off its wrist, and the shift below would put
+  // it back in: with the term on, the fit itself keeps the wrist on its input.
+  if (held.w_penetration > 0 && held.object.sdf) held.fixed_wrist = wrist_pos;
+  FitResult fit = fit_hand(model, joints, held);
   for (Eigen::Index t = 0; t < joints.rows(); ++t) {
     const Eigen::RowVector3f shift = wrist_pos.row(t) - fit.joints.block<1, 3>(t, 0);
     fit.transl.row(t) += shift;

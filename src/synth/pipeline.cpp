@@ -62,7 +62,8 @@ void add_windows(const std::vector<int>& starts, const WindowJoints& joints, int
 }
 
 Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
-                 const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas) {
+                 const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas,
+                 bool penetration) {
   GEARS_CHECK(betas.size() == 0 || betas.size() == hand.num_betas(), "the hand shape has ",
               betas.size(), " values (hand_betas) but the hand model has ", hand.num_betas(),
               " shape components");
@@ -79,6 +80,7 @@ Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
   s.betas = betas;
   if (betas.size()) s.hand_rest = rest_skeleton(s.hand, betas);
   s.relaxed = relaxed_wrist_joints(s.hand, betas);
+  if (penetration) s.penetration = penetration_field(s.mesh);
   return s;
 }
 
@@ -146,7 +148,8 @@ int relax_out_of_reach(const Scene& scene, const Trajectory& wrist, const Trajec
   return replaced;
 }
 
-Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int first_frame,
+Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist,
+                               const Trajectory& object, int first_frame,
                                const SynthesisOptions& options, const FitOptions& fitting,
                                Sequence& out, SynthesisTimings& times) {
   const HandModel& hand = scene.hand;
@@ -168,6 +171,9 @@ Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int 
     Points wrist_pos(T, 3);
     for (int t = 0; t < T; ++t)
       wrist_pos.row(t) = wrist.poses[first_frame + t].t.cast<float>().transpose();
+    fit_options =
+        with_object(fit_options, scene.penetration,
+                    {object.poses.begin() + first_frame, object.poses.begin() + first_frame + T});
     const FitResult fit = fit_hand_on_wrist(hand, out.joints, wrist_pos, fit_options);
     times.fitting += since(t0);
     out.joints = fit.joints;

@@ -29,11 +29,14 @@ struct Scene {
   /// both empty when the shape is unknown (the network's mean hand, the shape is fitted).
   Eigen::VectorXf betas;
   Points hand_rest;
+  /// The object's signed-distance field for the fit's penetration term (null when it is off).
+  std::shared_ptr<const SdfGrid> penetration;
 };
 
-/// `betas`: the known hand shape, or empty.
+/// `betas`: the known hand shape, or empty. `penetration`: also build Scene::penetration.
 Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
-                 const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas = {});
+                 const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas = {},
+                 bool penetration = false);
 
 /// A wrist or object trajectory given in the task's frame, in the scene's (right-handed) frame.
 Trajectory scene_trajectory(const Scene& scene, const Points& transl, const Points& orient,
@@ -70,9 +73,10 @@ int relax_out_of_reach(const Scene& scene, const Trajectory& wrist, const Trajec
 
 /// Fits the hand to out.joints (when options.fit), puts the fitted wrist on the input wrist,
 /// adds vertices when asked, and converts back to a left hand for a left task. `out` holds
-/// the frames first_frame… of `wrist` (scene frame) with joints and joints_init filled.
-/// Returns the fitted shape (empty without fitting).
-Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist, int first_frame,
+/// the frames first_frame… of `wrist` and `object` (scene frame) with joints and joints_init
+/// filled. Returns the fitted shape (empty without fitting).
+Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist,
+                               const Trajectory& object, int first_frame,
                                const SynthesisOptions& options, const FitOptions& fitting,
                                Sequence& out, SynthesisTimings& times);
 

@@ -35,7 +35,7 @@ struct StreamingSynthesizer::Impl {
       : ckpt(c),
         options(o),
         scene(synth_detail::make_scene(mesh, hand, s == "left", c.model->config(), o.seed,
-                                       o.hand_betas)),
+                                       o.hand_betas, o.fit && o.fitting.w_penetration > 0)),
         side(s) {
     GEARS_CHECK(s == "right" || s == "left",
                 "streaming synthesis: side must be 'right' or 'left', got '", s, "'");
@@ -83,7 +83,7 @@ struct StreamingSynthesizer::Impl {
     const FitOptions fitting =
         with_known_shape(options.fitting, scene.betas.size() ? scene.betas : betas);
     const Eigen::VectorXf b =
-        synth_detail::fit_and_finish(scene, wrist, emitted, options, fitting, out, times);
+        synth_detail::fit_and_finish(scene, wrist, object, emitted, options, fitting, out, times);
     if (betas.size() == 0) betas = b;
     emitted = end;
     return out;

@@ -96,7 +96,8 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   const Eigen::VectorXf& betas =
       options.hand_betas.size() || options.ignore_task_shape ? options.hand_betas : task.hand_betas;
   const synth_detail::Scene scene =
-      synth_detail::make_scene(mesh_in, hand_in, task.side == "left", config, options.seed, betas);
+      synth_detail::make_scene(mesh_in, hand_in, task.side == "left", config, options.seed, betas,
+                               options.fit && options.fitting.w_penetration > 0);
   const Trajectory wrist =
       synth_detail::scene_trajectory(scene, task.wrist_pos, task.wrist_orient, task.fps);
   const Trajectory object =
@@ -128,7 +129,7 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   Sequence out = task;
   out.joints = refined;
   out.joints_init = initial;
-  synth_detail::fit_and_finish(scene, wrist, 0, options,
+  synth_detail::fit_and_finish(scene, wrist, object, 0, options,
                                with_known_shape(options.fitting, scene.betas), out, times);
   times.total = since(t_start);
   if (timings) *timings = times;

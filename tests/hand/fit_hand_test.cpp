@@ -10,6 +10,7 @@
 #include <random>
 
 #include "gears/core/error.hpp"
+#include "gears/geometry/primitives.hpp"
 #include "gears/hand/pose_hand.hpp"
 #include "test_hand.hpp"
 
@@ -186,6 +187,85 @@ TEST(FitHand, OnWristPutsTheWristJointOnTheInput) {
     EXPECT_LT((posed - on.joints.row(t)).cwiseAbs().maxCoeff(), 1e-5f) << "frame " << t;
   }
   EXPECT_THROW(fit_hand_on_wrist(m, clean, wrist.topRows(T - 1), known), Error);
+}
+
+TEST(FitHand, HoldsAGivenWrist) {
+  // fixed_wrist: the fitted wrist joint sits on the given positions in every frame, also while
+  // the shape is fitted (the translation follows from it), and the rest fits the targets as
+  // well as a free fit does (the true wrist is on its target anyway).
+  const HandModel m = test::make_test_hand();
+  const int T = 6;
+  const MatrixXfR clean = smooth_sequence(m, T, 13, nullptr);
+  const FitResult free = fit_hand(m, clean);
+  FitOptions opt;
+  opt.fixed_wrist = Eigen::Map<const Points, 0, Eigen::OuterStride<>>(clean.data(), T, 3,
+                                                                      Eigen::OuterStride<>(63));
+  const FitResult f = fit_hand(m, clean, opt);
+  for (int t = 0; t < T; ++t)
+    EXPECT_LT((f.joints.block<1, 3>(t, 0) - opt.fixed_wrist.row(t)).norm(), 1e-6f) << t;
+  EXPECT_LT(f.mpjpe, free.mpjpe + 5e-4);
+  opt.fixed_wrist = opt.fixed_wrist.topRows(T - 1);
+  EXPECT_THROW(fit_hand(m, clean, opt), Error);
+}
+
+/// Deepest vertex of the posed hand inside a sphere of radius r at c, per frame (m; 0: none).
+std::vector<float> sphere_penetration(const HandModel& m, const FitResult& f, const Vec3& c,
+                                      float r) {
+  std::vector<float> depth;
+  for (Eigen::Index t = 0; t < f.pose.rows(); ++t) {
+    const PosedHand h =
+        pose_hand(m, make_hand_pose(f.betas, f.orient.row(t).transpose(), f.pose.row(t).transpose(),
+                                    f.transl.row(t).transpose()));
+    float d = 0;
+    for (Eigen::Index v = 0; v < h.verts.rows(); ++v)
+      d = std::max(d, r - (h.verts.row(v).transpose() - c).norm());
+    depth.push_back(d);
+  }
+  return depth;
+}
+
+TEST(FitHand, PenetrationTermPushesTheHandOutOfTheObject) {
+  // Target joints with the index finger's last two phalanges 15 mm deep in a ball: without the
+  // term the fit follows them in; with it the hand comes out of the posed ball (the mesh sits
+  // at the origin, its pose moves it onto the finger), the more the larger the weight, while
+  // the joints away from the ball stay near their targets.
+  const HandModel m = test::make_test_hand();
+  Eigen::VectorXf betas;
+  const int T = 3;  // a held pose
+  const MatrixXfR clean = smooth_sequence(m, 2, 5, &betas).topRows(1).replicate(T, 1);
+  const float r = 0.02f;
+  const Vec3 tip = clean.block<1, 3>(0, 3 * 17).transpose();
+  const Vec3 dip = clean.block<1, 3>(0, 3 * 3).transpose();
+  const Vec3 c = tip + 0.5f * (dip - tip) + Vec3(0.0f, 0.0f, 0.012f);
+  const auto ball = std::make_shared<const SdfGrid>(SdfGrid::build(icosphere(r, 3), 1e-3f, 0.01f));
+  std::vector<RigidTransform> poses(T);
+  for (RigidTransform& p : poses) p.t = c.cast<double>();
+  const FitOptions known = with_known_shape(FitOptions(), betas);
+  auto fit_with_weight = [&](float w) {
+    FitOptions o = known;
+    o.w_penetration = w;
+    return fit_hand(m, clean, with_object(o, ball, poses));
+  };
+  const FitResult plain = fit_with_weight(0.0f), light = fit_with_weight(1.0f),
+                  strong = fit_with_weight(10.0f);
+  const std::vector<float> before = sphere_penetration(m, plain, c, r);
+  const std::vector<float> mid = sphere_penetration(m, light, c, r);
+  const std::vector<float> after = sphere_penetration(m, strong, c, r);
+  for (int t = 0; t < T; ++t) {
+    EXPECT_GT(before[t], 0.01f) << "frame " << t;  // the targets put the finger in the ball
+    EXPECT_LT(mid[t], 0.8f * before[t]) << "frame " << t;
+    EXPECT_LT(after[t], 0.25f * before[t]) << "frame " << t;
+  }
+  double far_error = 0;  // the thumb and the ring and little fingers, away from the ball
+  for (int t = 0; t < T; ++t)
+    for (int k : {7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 19, 20})
+      far_error += (strong.joints.block<1, 3>(t, 3 * k) - clean.block<1, 3>(t, 3 * k)).norm();
+  EXPECT_LT(far_error / (12 * T), 0.003);
+  // At weight 0 the term is absent; poses must cover every frame.
+  EXPECT_FALSE(with_object(known, ball, poses).object.sdf);
+  FitOptions on = known;
+  on.w_penetration = 1.0f;
+  EXPECT_THROW(fit_hand(m, clean, with_object(on, ball, {poses[0]})), Error);
 }
 
 TEST(OpenHand, FitDenoisesQuickly) {

@@ -96,6 +96,49 @@ TEST(Synthesize, FittingKeepsTheWristOrientationOfALeftHand) {
   EXPECT_GT(free_turn, 1e-3);
 }
 
+TEST(Synthesize, PenetrationWeightKeepsTheHandOutOfTheObject) {
+  // A ball moved onto the middle fingertip of a first synthesis, so the untrained model's hand
+  // ends up inside it: with fitting's penetration term the synthesized hand goes in far less,
+  // on a right task and on its mirrored left twin (whose fit runs on the mirrored scene).
+  // Without the wrist held during the fit (fixed_wrist) the term pushed the hand off its wrist
+  // and the shift back onto it undid that: the penetration did not drop (checked).
+  Checkpoint ck = test::tiny_model();
+  const HandModel right = load_hand_or_default("", "right");
+  const float radius = 0.015f;
+  const TriangleMesh ball = icosphere(radius, 3);
+  const int T = 8;
+  // Σ over vertices of the squared depth inside the ball (mm²), mean over frames.
+  auto penetration = [&](const Sequence& out) {
+    double sum = 0;
+    for (int t = 0; t < T; ++t) {
+      const Vec3 c = out.obj_transl.row(t).transpose();
+      for (Eigen::Index v = 0; v < out.verts.cols() / 3; ++v) {
+        const double depth =
+            1e3 * (radius - (out.verts.block<1, 3>(t, 3 * v).transpose() - c).norm());
+        if (depth > 0) sum += depth * depth;
+      }
+    }
+    return sum / T;
+  };
+  SynthesisOptions o;
+  o.write_vertices = true;
+  o.hand_betas = Eigen::VectorXf::Zero(right.num_betas());  // the untrained joints are all but
+                                                            // collapsed: keep a full-size hand
+  Sequence onto_finger = test::task(T);
+  const Sequence first = synthesize(onto_finger, icosphere(0.04f, 3), ck, right, o);
+  for (int t = 0; t < T; ++t) onto_finger.obj_transl.row(t) = first.joints.block<1, 3>(t, 3 * 18);
+  for (const bool left : {false, true}) {
+    const Sequence task = left ? mirrored_left(onto_finger) : onto_finger;
+    const TriangleMesh mesh = left ? mirror_mesh(ball) : ball;
+    o.fitting.w_penetration = 0.0f;
+    const double plain = penetration(synthesize(task, mesh, ck, right, o));
+    o.fitting.w_penetration = 5.0f;
+    const double pushed = penetration(synthesize(task, mesh, ck, right, o));
+    EXPECT_GT(plain, 1000.0) << (left ? "left" : "right");  // ~150 vertices, ~7 mm deep
+    EXPECT_LT(pushed, 0.1 * plain) << (left ? "left" : "right");
+  }
+}
+
 TEST(Synthesize, OutOfReachKeepsTheRelaxedHand) {
   Checkpoint ck = test::tiny_model();
   const HandModel hand = load_hand_or_default("", "right");

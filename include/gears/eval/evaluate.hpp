@@ -7,6 +7,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "gears/core/trajectory.hpp"
 #include "gears/data/dataset.hpp"
 #include "gears/geometry/mesh_query.hpp"
+#include "gears/geometry/sdf_grid.hpp"
 #include "gears/geometry/triangle_mesh.hpp"
 #include "gears/hand/hand_model.hpp"
 #include "gears/hand/pose_hand.hpp"
@@ -43,9 +45,13 @@ class EvalObject {
   const TriangleMesh& mesh() const { return m_mesh; }
   const MeshQuery& query() const { return *m_query; }
   const ObjectSurface& surface() const { return *m_surface; }
+  /// The mesh's penetration_field (hand fitting's penetration term), built on first use.
+  std::shared_ptr<const SdfGrid> penetration_field() const;
 
  private:
   TriangleMesh m_mesh;
+  mutable std::shared_ptr<const SdfGrid> m_penetration;
+  mutable std::once_flag m_penetration_once;
   std::unique_ptr<MeshQuery> m_query;
   std::unique_ptr<ObjectSurface> m_surface;
 };

@@ -31,6 +31,8 @@ class SdfGrid {
   /// The exact gradient of value(p) (of the trilinear interpolant inside a cell, of the
   /// outside extension beyond the box). About unit length away from the medial axis.
   Vec3 gradient(const Vec3& p) const;
+  /// value(p), with gradient(p) written to *grad in the same pass.
+  float value_and_gradient(const Vec3& p, Vec3* grad) const { return evaluate(p, grad); }
   /// value for each row of #Q by 3 points.
   Eigen::VectorXf value_batch(const Points& points) const;
   /// #Q by 3 gradients for #Q by 3 points.

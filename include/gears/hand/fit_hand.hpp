@@ -2,8 +2,13 @@
 /// @brief Hand fitting (paper Eq. 13–14): one shape and per-frame poses for a joint sequence.
 #pragma once
 
+#include <memory>
+#include <vector>
+
 #include "gears/core/joint_metrics.hpp"  // mpjpe, jitter of fitted joints
+#include "gears/core/transform.hpp"
 #include "gears/core/types.hpp"
+#include "gears/geometry/sdf_grid.hpp"
 #include "gears/hand/hand_model.hpp"
 
 namespace gears {
@@ -16,7 +21,21 @@ namespace gears {
 ///     + w_smooth / T Σ_t ‖θ^{t+1} − θ^t‖²               (w3, global + local, rad²)
 ///     + w_accel  / T Σ_t Σ_i ‖j̈_i^t‖                    (w4, mm/frame², fitted joints)
 ///     + w_limits / T Σ_t Σ_d (max(0, θ_d − hi_d)² + max(0, lo_d − θ_d)²)   (rad²)
+///     + w_penetration / T Σ_t Σ_v max(0, −φ_t(v))²      (mm², hand vertices v; not in the paper)
+/// where φ_t is the signed distance to the object in frame t (FitObject; no term without one).
 /// The defaults were tuned on 30 fps sequences with 5 mm joint noise (tests/hand).
+
+/// The object of the fit's penetration term: its signed-distance field in its template frame
+/// and its pose in every frame.
+struct FitObject {
+  std::shared_ptr<const SdfGrid> sdf;  ///< template frame; null: no object
+  std::vector<RigidTransform> poses;   ///< #T, template → world
+};
+
+/// The signed-distance field of `mesh` the penetration term reads: the mesh's box grown by
+/// 1 cm, pitch extent / 64 clamped to [1, 3] mm (thin walls such as a mug's stay resolved).
+std::shared_ptr<const SdfGrid> penetration_field(const TriangleMesh& mesh);
+
 struct FitOptions {
   float w_beta = 10.0f;      ///< w1: shape prior
   float w_pose = 1.0f;       ///< w2: pose prior (towards the flat hand)
@@ -37,6 +56,14 @@ struct FitOptions {
   /// in the paper; synthesis passes the task's wrist orientation, which is an input). Empty:
   /// fitted with the rest of θ (Eq. 13).
   Points fixed_orient;
+  /// #T by 3: the wrist joint held at these positions (the translation follows from the shape)
+  /// instead of fitted. Empty: the translation is fitted. fit_hand_on_wrist sets it when the
+  /// penetration term is on.
+  Points fixed_wrist;
+  /// Weight of the hand–object penetration term (0: off). It needs `object`; synthesis and
+  /// eval fill that in from the task.
+  float w_penetration = 0.0f;
+  FitObject object;
 };
 
 /// `options` with a known hand shape held fixed (fit_betas off, init_betas = betas);
@@ -46,6 +73,11 @@ FitOptions with_known_shape(FitOptions options, const Eigen::VectorXf& betas);
 /// `options` with the global orientation held at `orient` (#T by 3 axis-angle, e.g. the
 /// task's wrist_orient); unchanged when `orient` is empty.
 FitOptions with_fixed_orientation(FitOptions options, const Points& orient);
+
+/// `options` with the penetration term's object: `sdf` (penetration_field of its mesh) posed
+/// by `poses` (#T, one per fitted frame); unchanged when w_penetration is 0 or `sdf` is null.
+FitOptions with_object(FitOptions options, std::shared_ptr<const SdfGrid> sdf,
+                       std::vector<RigidTransform> poses);
 
 /// Result of fit_hand: DESIGN §4 hand keys plus the fitted joints.
 struct FitResult {
@@ -68,7 +100,9 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
 /// fit_hand, then every frame shifted so the fitted wrist joint sits exactly on `wrist_pos`
 /// (#T by 3): the wrist is an input of synthesis, not a prediction, and a translation moves
 /// every joint and vertex alike. The result's transl and joints carry the shift; mpjpe is the
-/// fit's own (before the shift). Throws gears::Error when the row counts differ.
+/// fit's own (before the shift). With the penetration term on, the fit holds the wrist on
+/// `wrist_pos` itself (FitOptions::fixed_wrist), as a shift after it could move the hand back
+/// into the object. Throws gears::Error when the row counts differ.
 FitResult fit_hand_on_wrist(const HandModel& model, const MatrixXfR& joints,
                             const Points& wrist_pos, const FitOptions& options = {});
 
