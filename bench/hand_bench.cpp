@@ -7,6 +7,7 @@
 #include <random>
 
 #include "gears/core/paths.hpp"
+#include "gears/geometry/primitives.hpp"
 #include "gears/hand/fit_hand.hpp"
 #include "gears/hand/hand_model.hpp"
 #include "gears/hand/ik.hpp"
@@ -140,9 +141,21 @@ void BM_Fit120(benchmark::State& state) {
     const Points j = posed_joints(p);
     for (int i = 0; i < 63; ++i) joints(t, i) = j.data()[i] + noise(rng);
   }
-  for (auto _ : state) benchmark::DoNotOptimize(fit_hand(hand(), joints).loss);
+  FitOptions options;
+  if (state.range(0)) {
+    // The penetration term, with a 4 cm ball on the middle fingertip's mean position: the fit
+    // then poses every vertex and reads the ball's SDF at each (compare with Arg 0).
+    Vec3 c = Vec3::Zero();
+    for (int t = 0; t < T; ++t) c += joints.block<1, 3>(t, 3 * 18).transpose() / T;
+    options.w_penetration = 1.0f;
+    options.penetration_vertices = state.range(0) == 2 ? 500 : 0;
+    options = with_object(options, penetration_field(icosphere(0.02f, 3)),
+                          std::vector<RigidTransform>(T, {Mat3d::Identity(), c.cast<double>()}));
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(fit_hand(hand(), joints, options).loss);
 }
-BENCHMARK(BM_Fit120)->Unit(benchmark::kMillisecond)->Iterations(3);
+// Argument: 0 = the paper's fit, 1 = with the penetration term on every vertex, 2 = on 500.
+BENCHMARK(BM_Fit120)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <tuple>
 
 #include <Eigen/Cholesky>
 
@@ -111,6 +112,22 @@ Eigen::VectorXf estimate_betas(const HandModel& model, const MatrixXfR& joints,
     beta += N.ldlt().solve(A.transpose() * res - ridge * beta);
   }
   return beta.cast<float>();
+}
+
+/// `count` vertices of the rest hand spread over it by farthest-point sampling from vertex 0
+/// (all of them for count 0 or when the hand has no more).
+torch::Tensor spread_vertices(const Points& verts, int count) {
+  const int V = static_cast<int>(verts.rows());
+  if (count <= 0 || count >= V) return torch::arange(V, torch::kLong);
+  std::vector<int64_t> ids{0};
+  Eigen::VectorXf nearest = (verts.rowwise() - verts.row(0)).rowwise().squaredNorm();
+  while (static_cast<int>(ids.size()) < count) {
+    Eigen::Index next = 0;
+    nearest.maxCoeff(&next);
+    ids.push_back(next);
+    nearest = nearest.cwiseMin((verts.rowwise() - verts.row(next)).rowwise().squaredNorm());
+  }
+  return torch::tensor(ids, torch::kLong);
 }
 
 /// The penetration term Σ_t Σ_v max(0, −φ_t(v))² (mm²) of `verts` ([T, V, 3], metres) as a
@@ -232,6 +249,9 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     hi = hand->joint_limits().index({Slice(), 1});
   }
 
+  const torch::Tensor contact_ids =
+      penetration ? spread_vertices(model.v_template, opt.penetration_vertices) : torch::Tensor();
+
   FitResult res;
   torch::Tensor fitted;
   auto loss_fn = [&]() {
@@ -239,9 +259,8 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     const auto theta = torch::cat({orient.unsqueeze(1), pose.view({T, 15, 3})}, 1);
     torch::Tensor J, verts;
     if (penetration) {
-      const TorchHandOutput posed = hand->forward(betas.expand({T, S}), theta, translation());
-      J = posed.joints;
-      verts = posed.verts;
+      std::tie(J, verts) =
+          hand->joints_and_vertices(contact_ids, betas.expand({T, S}), theta, translation());
     } else {
       J = hand->joints(betas.expand({T, S}), theta, translation());
     }

@@ -90,14 +90,11 @@ TorchHandImpl::TorchHandImpl(const HandModel& model) {
   std::vector<int64_t> tips(model.tip_vertex_ids.begin(), model.tip_vertex_ids.end());
   // Integer tensors stay unregistered: Module::to(dtype) would convert them to floats.
   m_tip_ids = torch::tensor(tips, torch::kLong);
-  std::vector<int64_t> tip_rows;
-  for (int64_t t : tips)
-    for (int c = 0; c < 3; ++c) tip_rows.push_back(3 * t + c);
-  const auto rows = torch::tensor(tip_rows, torch::kLong);
-  m_tips.v_template = register_buffer("tip_template", m_all.v_template.index_select(0, m_tip_ids));
-  m_tips.shapedirs = register_buffer("tip_shapedirs", m_all.shapedirs.index_select(0, rows));
-  m_tips.posedirs = register_buffer("tip_posedirs", m_all.posedirs.index_select(0, rows));
-  m_tips.weights = register_buffer("tip_weights", m_all.weights.index_select(0, m_tip_ids));
+  const VertexSet tip_set = select(m_tip_ids);
+  m_tips.v_template = register_buffer("tip_template", tip_set.v_template);
+  m_tips.shapedirs = register_buffer("tip_shapedirs", tip_set.shapedirs);
+  m_tips.posedirs = register_buffer("tip_posedirs", tip_set.posedirs);
+  m_tips.weights = register_buffer("tip_weights", tip_set.weights);
 
   // The regressor is linear, so shaped rest joints are J_template + J_shapedirs β and the
   // [16, V] regressor never touches a batch.
@@ -147,6 +144,20 @@ torch::Tensor TorchHandImpl::rest_skeleton(const torch::Tensor& betas) const {
         tips +
         betas.matmul(m_tips.shapedirs.index({Slice(), Slice(0, S)}).t()).view({B, kNumFingers, 3});
   return torch::cat({rest_joints(betas), tips}, 1);
+}
+
+TorchHandImpl::VertexSet TorchHandImpl::select(const torch::Tensor& ids) const {
+  // Row 3i + c of the shape and pose blend shapes is coordinate c of vertex i.
+  const auto cpu_ids = ids.to(torch::kCPU, torch::kLong);
+  const auto rows =
+      (3 * cpu_ids.unsqueeze(1) + torch::arange(3, torch::kLong).unsqueeze(0)).reshape({-1});
+  const auto dev = m_all.v_template.device();
+  VertexSet set;
+  set.v_template = m_all.v_template.index_select(0, cpu_ids.to(dev));
+  set.shapedirs = m_all.shapedirs.index_select(0, rows.to(dev));
+  set.posedirs = m_all.posedirs.index_select(0, rows.to(dev));
+  set.weights = m_all.weights.index_select(0, cpu_ids.to(dev));
+  return set;
 }
 
 torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& betas,
@@ -214,6 +225,26 @@ torch::Tensor TorchHandImpl::joints(const torch::Tensor& betas, const torch::Ten
   torch::Tensor transforms;
   const auto tips = skin(m_tips, betas, theta, transl, &transforms);
   return torch::cat({transforms.index({Slice(), Slice(), Slice(0, 3), 3}), tips}, 1);
+}
+
+std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices(
+    const torch::Tensor& ids, const torch::Tensor& betas, const torch::Tensor& theta,
+    const torch::Tensor& transl) {
+  check_inputs(betas, theta, transl);
+  const auto wanted = torch::cat({m_tip_ids, ids.to(torch::kCPU, torch::kLong)});
+  if (!m_subset_ids.defined() || !m_subset_ids.equal(wanted)) {
+    GEARS_CHECK(wanted.numel() == 0 || (wanted.min().item<int64_t>() >= 0 &&
+                                        wanted.max().item<int64_t>() < m_num_verts),
+                "TorchHand: vertex ids must lie in [0, ", m_num_verts, ")");
+    m_subset = select(wanted);
+    m_subset_ids = wanted;
+  }
+  torch::Tensor transforms;
+  const auto v = skin(m_subset, betas, theta, transl, &transforms);
+  const auto joints = torch::cat({transforms.index({Slice(), Slice(), Slice(0, 3), 3}),
+                                  v.index({Slice(), Slice(0, kNumFingers)})},
+                                 1);
+  return {joints, v.index({Slice(), Slice(kNumFingers)})};
 }
 
 torch::Tensor TorchHandImpl::pca_to_pose(const torch::Tensor& pca) const {

@@ -241,9 +241,10 @@ TEST(FitHand, PenetrationTermPushesTheHandOutOfTheObject) {
   std::vector<RigidTransform> poses(T);
   for (RigidTransform& p : poses) p.t = c.cast<double>();
   const FitOptions known = with_known_shape(FitOptions(), betas);
-  auto fit_with_weight = [&](float w) {
+  auto fit_with_weight = [&](float w, int vertices = 0) {
     FitOptions o = known;
     o.w_penetration = w;
+    o.penetration_vertices = vertices;
     return fit_hand(m, clean, with_object(o, ball, poses));
   };
   const FitResult plain = fit_with_weight(0.0f), light = fit_with_weight(1.0f),
@@ -251,10 +252,16 @@ TEST(FitHand, PenetrationTermPushesTheHandOutOfTheObject) {
   const std::vector<float> before = sphere_penetration(m, plain, c, r);
   const std::vector<float> mid = sphere_penetration(m, light, c, r);
   const std::vector<float> after = sphere_penetration(m, strong, c, r);
+  // Half the vertices, spread over the hand, push it out less: on this sparse fixture (rings of
+  // four) the unread half stays deeper in (measured 11.5 of 14.8 mm).
+  const std::vector<float> half =
+      sphere_penetration(m, fit_with_weight(10.0f, m.num_verts() / 2), c, r);
   for (int t = 0; t < T; ++t) {
     EXPECT_GT(before[t], 0.01f) << "frame " << t;  // the targets put the finger in the ball
     EXPECT_LT(mid[t], 0.8f * before[t]) << "frame " << t;
     EXPECT_LT(after[t], 0.25f * before[t]) << "frame " << t;
+    EXPECT_LT(half[t], 0.9f * before[t]) << "frame " << t;
+    EXPECT_GT(half[t], after[t]) << "frame " << t;
   }
   double far_error = 0;  // the thumb and the ring and little fingers, away from the ball
   for (int t = 0; t < T; ++t)

@@ -218,6 +218,27 @@ TEST(TorchHand, FewerBetasAndPca) {
   EXPECT_THROW(th->forward(torch::zeros({3, 2}), theta.view({3, 48}), transl), Error);
 }
 
+TEST(TorchHand, JointsAndVerticesOfASubsetMatchForward) {
+  // Skinning only some vertices gives forward's joints and those rows of its vertices, for
+  // a changing subset too (the cached buffers follow the ids); bad ids are an error.
+  const HandModel m = test::make_test_hand();
+  TorchHand th(m);
+  torch::NoGradGuard no_grad;
+  const auto betas = torch::randn({4, 2});
+  const auto theta = 0.3 * torch::randn({4, 16, 3});
+  const auto transl = torch::randn({4, 3});
+  const auto full = th->forward(betas, theta, transl);
+  for (const std::vector<int64_t>& pick : {std::vector<int64_t>{3, 0, 7}, {1, 2}}) {
+    const auto ids = torch::tensor(pick, torch::kLong);
+    const auto [joints, verts] = th->joints_and_vertices(ids, betas, theta, transl);
+    EXPECT_LT((joints - full.joints).abs().max().item<float>(), 1e-6f);
+    EXPECT_LT((verts - full.verts.index_select(1, ids)).abs().max().item<float>(), 1e-6f);
+  }
+  EXPECT_THROW(
+      th->joints_and_vertices(torch::tensor({int64_t{m.num_verts()}}), betas, theta, transl),
+      Error);
+}
+
 TEST(TorchHand, GradientsMatchFiniteDifferences) {
   const HandModel m = test::make_test_hand();
   TorchHand th(m);

@@ -21,7 +21,8 @@ namespace gears {
 ///     + w_smooth / T Σ_t ‖θ^{t+1} − θ^t‖²               (w3, global + local, rad²)
 ///     + w_accel  / T Σ_t Σ_i ‖j̈_i^t‖                    (w4, mm/frame², fitted joints)
 ///     + w_limits / T Σ_t Σ_d (max(0, θ_d − hi_d)² + max(0, lo_d − θ_d)²)   (rad²)
-///     + w_penetration / T Σ_t Σ_v max(0, −φ_t(v))²      (mm², hand vertices v; not in the paper)
+///     + w_penetration / T Σ_t Σ_v max(0, −φ_t(v))²      (mm², spread hand vertices v; not in the
+///     paper)
 /// where φ_t is the signed distance to the object in frame t (FitObject; no term without one).
 /// The defaults were tuned on 30 fps sequences with 5 mm joint noise (tests/hand).
 
@@ -63,6 +64,10 @@ struct FitOptions {
   /// Weight of the hand–object penetration term (0: off). It needs `object`; synthesis and
   /// eval fill that in from the task.
   float w_penetration = 0.0f;
+  /// The term reads this many hand vertices, spread over the hand by farthest-point sampling
+  /// (0: all of them). Skinning and SDF reads scale with the count: 500 of the open hand's
+  /// 2,000 fit 3× faster (bench/hand_bench BM_Fit120); the measured figures use all.
+  int penetration_vertices = 0;
   FitObject object;
 };
 

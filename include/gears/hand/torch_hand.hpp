@@ -4,6 +4,8 @@
 
 #include <torch/torch.h>
 
+#include <utility>
+
 #include "gears/hand/hand_model.hpp"
 
 namespace gears {
@@ -36,6 +38,14 @@ class TorchHandImpl : public torch::nn::Module {
   torch::Tensor joints(const torch::Tensor& betas, const torch::Tensor& theta,
                        const torch::Tensor& transl);
 
+  /// Joints [B, 21, 3] and the posed vertices `ids` (int64 [K], CPU) as [B, K, 3], skinning
+  /// only the tips and those vertices, so it costs O(B·K). The fit's penetration term reads a
+  /// spread subset this way. The subset's buffers are kept for the next call with equal ids.
+  std::pair<torch::Tensor, torch::Tensor> joints_and_vertices(const torch::Tensor& ids,
+                                                              const torch::Tensor& betas,
+                                                              const torch::Tensor& theta,
+                                                              const torch::Tensor& transl);
+
   /// PCA pose space (needs hands_components). Uses smplx's default flat_hand_mean = false:
   /// local pose = hands_mean + coeffs · hands_components[:N], so zero coefficients give the
   /// mean pose. pca [B, N] (N ≤ number of components) → local pose [B, 45].
@@ -66,6 +76,8 @@ class TorchHandImpl : public torch::nn::Module {
     torch::Tensor posedirs;    ///< [3N, 135]
     torch::Tensor weights;     ///< [N, 16]
   };
+  /// The buffers of the vertices `ids` (int64 [K]), taken from all vertices.
+  VertexSet select(const torch::Tensor& ids) const;
   /// LBS of one vertex set; also returns the shaped rest joints and world transforms.
   torch::Tensor skin(const VertexSet& set, const torch::Tensor& betas, const torch::Tensor& theta,
                      const torch::Tensor& transl, torch::Tensor* transforms);
@@ -77,6 +89,8 @@ class TorchHandImpl : public torch::nn::Module {
   bool m_has_pca = false;
   bool m_has_posedirs = false;
   VertexSet m_all, m_tips;
+  torch::Tensor m_subset_ids;  ///< tips then the ids of the last joints_and_vertices call
+  VertexSet m_subset;
   torch::Tensor m_J_template;   ///< [16, 3] J_regressor · v_template
   torch::Tensor m_J_shapedirs;  ///< [48, S] J_regressor applied to each shape direction
   torch::Tensor m_hands_components, m_hands_mean, m_joint_limits, m_faces, m_tip_ids;
