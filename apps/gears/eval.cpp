@@ -28,6 +28,7 @@ struct EvalArgs {
   int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1, iterative = 0;
   double voxel_pitch = 0.005;
   float penetration_weight = FitOptions().w_penetration;
+  int penetration_vertices = FitOptions().penetration_vertices;
   uint64_t seed = 0;
 };
 
@@ -73,6 +74,7 @@ void run(const EvalArgs& a) {
   so.seed = a.seed;
   so.hold_wrist_orientation = !a.fit_wrist_orientation;
   so.fitting.w_penetration = a.penetration_weight;
+  so.fitting.penetration_vertices = a.penetration_vertices;
   auto synth_with = [&](Checkpoint* ck) {
     return [ck, &hand, so](const Sequence& task, const TriangleMesh& mesh) {
       return synthesize(task, mesh, *ck, hand, so);
@@ -184,6 +186,11 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--penetration-weight", a.penetration_weight,
                   "Weight of fitting's hand-object penetration term for the full model and "
                   "JointInitNet alone (0: off, as in the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--penetration-vertices", a.penetration_vertices,
+                  "Hand vertices the penetration term reads, spread by farthest-point sampling "
+                  "(0: all; fewer is faster)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_flag("--no-progress", a.no_progress, "No progress bars");

@@ -21,6 +21,7 @@ struct SynthesizeArgs {
   bool no_fit = false, verts = false, unknown_shape = false, fit_wrist_orientation = false;
   int window = 0, overlap = -1;
   float penetration_weight = FitOptions().w_penetration;
+  int penetration_vertices = FitOptions().penetration_vertices;
   uint64_t seed = 0;
 };
 
@@ -47,6 +48,7 @@ void run(const SynthesizeArgs& a) {
   o.seed = a.seed;
   o.ignore_task_shape = a.unknown_shape;
   o.fitting.w_penetration = a.penetration_weight;
+  o.fitting.penetration_vertices = a.penetration_vertices;
   if (!a.unknown_shape && task.hand_betas.size() && task.hand_betas.size() != hand.num_betas())
     GEARS_FAIL(a.task, ": key 'hand_betas' has ", task.hand_betas.size(),
                " values but the hand model has ", hand.num_betas(),
@@ -87,6 +89,11 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
   cmd->add_option("--penetration-weight", a.penetration_weight,
                   "Weight of fitting's hand-object penetration term (0: off, as in the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--penetration-vertices", a.penetration_vertices,
+                  "Hand vertices the penetration term reads, spread by farthest-point sampling "
+                  "(0: all; fewer is faster)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_flag("--fit-wrist-orientation", a.fit_wrist_orientation,

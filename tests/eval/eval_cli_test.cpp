@@ -201,3 +201,38 @@ TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
   EXPECT_EQ(run_cli("eval --help", &err), 0);
   EXPECT_NE(err.find("--baselines"), std::string::npos);
 }
+
+TEST(EvalCli, PenetrationTermIsTheSameForSynthesisAndJointInitNetAlone) {
+  // With --penetration-weight, synthesis's fit and the JointInitNet-alone fit both get the term
+  // on the same posed object: the no-displacement ablation, which synthesis fits from the
+  // initial joints, still equals the baseline row. A negative weight is an error naming it.
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const std::string data = tiny_dataset("data_cli");
+  const std::string model = tiny_checkpoint("tiny.ckpt", true);
+  const fs::path run = work_dir() / "no_disp_run";
+  fs::create_directories(run);
+  tiny_checkpoint("no_disp_run/best.ckpt", false);
+  auto eval = [&](const std::string& weight, const fs::path& out, std::string* printed) {
+    fs::remove_all(out);
+    return run_cli("eval --model " + model + " --data " + data +
+                       " --split test --baselines --ablations " + run.string() +
+                       " --frame-step 2 --max-sequences 2 --no-progress --no-truth"
+                       " --penetration-weight " +
+                       weight + " -o " + out.string(),
+                   printed);
+  };
+  std::string printed;
+  const fs::path out = work_dir() / "report_penetration";
+  ASSERT_EQ(eval("1", out, &printed), 0) << printed;
+  std::ifstream in(out / "report.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const EvalReport r = parse_report_json(ss.str(), "report.json");
+  ASSERT_EQ(r.overall.size(), 5u);  // gears, JointInitNet alone, relaxed, retrieval, ablation
+  EXPECT_EQ(r.overall[1].method, "JointInitNet alone");
+  EXPECT_NEAR(r.overall[4].mpjpe, r.overall[1].mpjpe, 1e-3);
+  EXPECT_NEAR(r.overall[4].penetration_depth, r.overall[1].penetration_depth, 1e-3);
+  std::string err;
+  EXPECT_NE(eval("-1", work_dir() / "bad", &err), 0);  // CLI11 rejects it before the run
+  EXPECT_NE(err.find("--penetration-weight"), std::string::npos) << err;
+}
