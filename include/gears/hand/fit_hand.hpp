@@ -66,7 +66,8 @@ struct FitOptions {
   float w_penetration = 0.0f;
   /// The term reads this many hand vertices, spread over the hand by farthest-point sampling
   /// (0: all of them). Skinning and SDF reads scale with the count: 500 of the open hand's
-  /// 2,000 fit 3× faster (bench/hand_bench BM_Fit120); the measured figures use all.
+  /// 2,000 fit 3× faster (bench/hand_bench BM_Fit120) with the same MPJPE but about half the
+  /// penetration removed (docs/HAND.md).
   int penetration_vertices = 0;
   FitObject object;
 };
