@@ -27,4 +27,17 @@ void add_registered_commands(CLI::App& app) {
   }
 }
 
+void add_penetration_options(CLI::App* cmd, float& weight, int& vertices, const std::string& fits) {
+  cmd->add_option("--penetration-weight", weight,
+                  "Weight of the hand-object penetration term in " + fits +
+                      " (0: off, the paper's fit; docs/HAND.md)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--penetration-vertices", vertices,
+                  "Hand vertices the penetration term reads, spread by farthest-point sampling "
+                  "(0: all; fewer is faster)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
 }  // namespace gears::cli

@@ -31,6 +31,11 @@ struct CommandRegistration {
 /// nested ones under their parents.
 void add_registered_commands(CLI::App& app);
 
+/// --penetration-weight and --penetration-vertices of fitting's hand–object penetration term
+/// (FitOptions::w_penetration, penetration_vertices), bound to `weight` and `vertices`; `fits`
+/// says in the help which fits get it.
+void add_penetration_options(CLI::App* cmd, float& weight, int& vertices, const std::string& fits);
+
 }  // namespace gears::cli
 
 #define GEARS_CLI_CONCAT_(a, b) a##b

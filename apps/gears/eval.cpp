@@ -183,16 +183,8 @@ void add_eval_command(CLI::App& app) {
   cmd->add_flag("--unknown-shape", a.unknown_shape,
                 "Withhold the clips' hand_betas: every method predicts the mean hand and fitting "
                 "finds the shape (default: the shape is known, as the paper's target MANO hand)");
-  cmd->add_option("--penetration-weight", a.penetration_weight,
-                  "Weight of fitting's hand-object penetration term for the full model and "
-                  "JointInitNet alone (0: off, as in the paper)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd->add_option("--penetration-vertices", a.penetration_vertices,
-                  "Hand vertices the penetration term reads, spread by farthest-point sampling "
-                  "(0: all; fewer is faster)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  add_penetration_options(cmd, a.penetration_weight, a.penetration_vertices,
+                          "the fits of the full model and JointInitNet alone");
   cmd->add_flag("--no-progress", a.no_progress, "No progress bars");
   cmd->callback([] { run(a); });
 }

@@ -87,15 +87,7 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_option("--overlap", a.overlap, "Frames shared by neighbouring windows (default: half)");
   cmd->add_option("--seed", a.seed, "Seed of the cube-sensor draws");
   cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
-  cmd->add_option("--penetration-weight", a.penetration_weight,
-                  "Weight of fitting's hand-object penetration term (0: off, as in the paper)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd->add_option("--penetration-vertices", a.penetration_vertices,
-                  "Hand vertices the penetration term reads, spread by farthest-point sampling "
-                  "(0: all; fewer is faster)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  add_penetration_options(cmd, a.penetration_weight, a.penetration_vertices, "the hand fit");
   cmd->add_flag("--fit-wrist-orientation", a.fit_wrist_orientation,
                 "Let fitting change the hand's global orientation as in the paper (Eq. 13); by "
                 "default it keeps the task's wrist_orient");
