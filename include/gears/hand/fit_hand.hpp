@@ -13,6 +13,17 @@
 
 namespace gears {
 
+/// The object of the fit's penetration term: its signed-distance field in its template frame
+/// and its pose in every frame.
+struct FitObject {
+  std::shared_ptr<const SdfGrid> sdf;  ///< template frame; null: no object
+  std::vector<RigidTransform> poses;   ///< #T, template → world
+};
+
+/// The signed-distance field of `mesh` the penetration term reads: the mesh's box grown by
+/// 1 cm, pitch extent / 64 clamped to [1, 3] mm (thin walls such as a mug's stay resolved).
+std::shared_ptr<const SdfGrid> penetration_field(const TriangleMesh& mesh);
+
 /// Weights and optimiser settings of fit_hand. The loss (Eq. 13–14) measures positions in
 /// millimetres and is averaged over frames, so the weights do not depend on sequence length:
 ///   L = 1/T Σ_t Σ_i ‖J_i(β, θ^t) − j_i^t‖²            (mm²)
@@ -25,18 +36,6 @@ namespace gears {
 ///     paper)
 /// where φ_t is the signed distance to the object in frame t (FitObject; no term without one).
 /// The defaults were tuned on 30 fps sequences with 5 mm joint noise (tests/hand).
-
-/// The object of the fit's penetration term: its signed-distance field in its template frame
-/// and its pose in every frame.
-struct FitObject {
-  std::shared_ptr<const SdfGrid> sdf;  ///< template frame; null: no object
-  std::vector<RigidTransform> poses;   ///< #T, template → world
-};
-
-/// The signed-distance field of `mesh` the penetration term reads: the mesh's box grown by
-/// 1 cm, pitch extent / 64 clamped to [1, 3] mm (thin walls such as a mug's stay resolved).
-std::shared_ptr<const SdfGrid> penetration_field(const TriangleMesh& mesh);
-
 struct FitOptions {
   float w_beta = 10.0f;      ///< w1: shape prior
   float w_pose = 1.0f;       ///< w2: pose prior (towards the flat hand)
