@@ -202,7 +202,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     }
     transl0.row(t) = ik_translation(j, rest).transpose() / kTranslScale;
   }
-  const bool penetration = opt.w_penetration > 0 && opt.object.sdf;
+  const bool penetration = opt.has_penetration_term();
   if (penetration)
     GEARS_CHECK(opt.object.poses.size() == static_cast<size_t>(T),
                 "fit_hand: ", opt.object.poses.size(), " object poses for ", T, " frames");
@@ -356,7 +356,7 @@ FitResult fit_hand_on_wrist(const HandModel& model, const MatrixXfR& joints,
   FitOptions held = options;
   // The penetration term would push the whole hand off its wrist, and the shift below would put
   // it back in: with the term on, the fit itself keeps the wrist on its input.
-  if (held.w_penetration > 0 && held.object.sdf) held.fixed_wrist = wrist_pos;
+  if (held.has_penetration_term()) held.fixed_wrist = wrist_pos;
   FitResult fit = fit_hand(model, joints, held);
   for (Eigen::Index t = 0; t < joints.rows(); ++t) {
     const Eigen::RowVector3f shift = wrist_pos.row(t) - fit.joints.block<1, 3>(t, 0);

@@ -160,6 +160,11 @@ TorchHandImpl::VertexSet TorchHandImpl::select(const torch::Tensor& ids) const {
   return set;
 }
 
+torch::Tensor TorchHandImpl::skeleton_and_tips(const torch::Tensor& transforms,
+                                               const torch::Tensor& tips) {
+  return torch::cat({transforms.index({Slice(), Slice(), Slice(0, 3), 3}), tips}, 1);
+}
+
 torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& betas,
                                   const torch::Tensor& theta, const torch::Tensor& transl,
                                   torch::Tensor* transforms) {
@@ -214,8 +219,8 @@ TorchHandOutput TorchHandImpl::forward(const torch::Tensor& betas, const torch::
   check_inputs(betas, theta, transl);
   TorchHandOutput out;
   out.verts = skin(m_all, betas, theta, transl, &out.transforms);
-  const auto skel = out.transforms.index({Slice(), Slice(), Slice(0, 3), 3});
-  out.joints = torch::cat({skel, out.verts.index_select(1, m_tip_ids.to(out.verts.device()))}, 1);
+  out.joints = skeleton_and_tips(out.transforms,
+                                 out.verts.index_select(1, m_tip_ids.to(out.verts.device())));
   return out;
 }
 
@@ -224,7 +229,7 @@ torch::Tensor TorchHandImpl::joints(const torch::Tensor& betas, const torch::Ten
   check_inputs(betas, theta, transl);
   torch::Tensor transforms;
   const auto tips = skin(m_tips, betas, theta, transl, &transforms);
-  return torch::cat({transforms.index({Slice(), Slice(), Slice(0, 3), 3}), tips}, 1);
+  return skeleton_and_tips(transforms, tips);
 }
 
 std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices(
@@ -241,10 +246,8 @@ std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices(
   }
   torch::Tensor transforms;
   const auto v = skin(m_subset, betas, theta, transl, &transforms);
-  const auto joints = torch::cat({transforms.index({Slice(), Slice(), Slice(0, 3), 3}),
-                                  v.index({Slice(), Slice(0, kNumFingers)})},
-                                 1);
-  return {joints, v.index({Slice(), Slice(kNumFingers)})};
+  return {skeleton_and_tips(transforms, v.index({Slice(), Slice(0, kNumFingers)})),
+          v.index({Slice(), Slice(kNumFingers)})};
 }
 
 torch::Tensor TorchHandImpl::pca_to_pose(const torch::Tensor& pca) const {

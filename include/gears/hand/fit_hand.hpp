@@ -69,6 +69,8 @@ struct FitOptions {
   /// penetration removed (docs/HAND.md).
   int penetration_vertices = 0;
   FitObject object;
+  /// True when the penetration term is on: a positive weight and an object.
+  bool has_penetration_term() const { return w_penetration > 0 && object.sdf; }
 };
 
 /// `options` with a known hand shape held fixed (fit_betas off, init_betas = betas);

@@ -78,6 +78,10 @@ class TorchHandImpl : public torch::nn::Module {
   };
   /// The buffers of the vertices `ids` (int64 [K]), taken from all vertices.
   VertexSet select(const torch::Tensor& ids) const;
+  /// The 21 joints [B, 21, 3]: the 16 joint positions of `transforms` [B, 16, 4, 4], then the
+  /// 5 posed tip vertices `tips` [B, 5, 3].
+  static torch::Tensor skeleton_and_tips(const torch::Tensor& transforms,
+                                         const torch::Tensor& tips);
   /// LBS of one vertex set; also returns the shaped rest joints and world transforms.
   torch::Tensor skin(const VertexSet& set, const torch::Tensor& betas, const torch::Tensor& theta,
                      const torch::Tensor& transl, torch::Tensor* transforms);
