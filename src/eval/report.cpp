@@ -90,81 +90,66 @@ void read_held(const nlohmann::json& j, const std::string& where, int& frames, d
       frames ? read_number(j, "mpjpe_held_mm", where) : std::numeric_limits<double>::quiet_NaN();
 }
 
+/// The metric keys a sequence row and a summary share (DESIGN §6), written into `j`.
+template <class Metrics>
+void put_metrics(nlohmann::json& j, const Metrics& m) {
+  j["frames"] = m.frames;
+  j["jitter_frames"] = m.jitter_frames;
+  j["mesh_frames"] = m.mesh_frames;
+  j["contact_frames"] = m.contact_frames;
+  j["mpjpe_mm"] = number(m.mpjpe);
+  j["held_frames"] = m.held_frames;
+  j["mpjpe_held_mm"] = number(m.mpjpe_held);
+  j["pd_mm"] = number(m.penetration_depth);
+  j["iv_cm3"] = number(m.intersection_volume);
+  j["ciou_pct"] = number(m.contact_iou);
+  j["jitter_mm_per_frame2"] = number(m.jitter);
+  j["contact_ratio_pct"] = number(m.contact_ratio);
+  j["joint_error_mm"] = numbers(m.joint_error);
+}
+
+/// put_metrics' inverse.
+template <class Metrics>
+void get_metrics(const nlohmann::json& j, const std::string& where, Metrics& m) {
+  m.method = read_string(j, "method", where);
+  m.object = read_string(j, "object", where);
+  m.frames = read_int(j, "frames", where);
+  m.jitter_frames = read_int(j, "jitter_frames", where);
+  m.mesh_frames = read_int(j, "mesh_frames", where);
+  m.contact_frames = read_int(j, "contact_frames", where);
+  m.mpjpe = read_number(j, "mpjpe_mm", where);
+  read_held(j, where, m.held_frames, m.mpjpe_held);
+  m.penetration_depth = read_number(j, "pd_mm", where);
+  m.intersection_volume = read_number(j, "iv_cm3", where);
+  m.contact_iou = read_number(j, "ciou_pct", where);
+  m.jitter = read_number(j, "jitter_mm_per_frame2", where);
+  m.contact_ratio = read_number(j, "contact_ratio_pct", where);
+  m.joint_error = read_numbers(j, "joint_error_mm", where);
+}
+
 nlohmann::json summary_json(const MetricSummary& s) {
-  return {{"method", s.method},
-          {"object", s.object},
-          {"sequences", s.sequences},
-          {"frames", s.frames},
-          {"jitter_frames", s.jitter_frames},
-          {"mesh_frames", s.mesh_frames},
-          {"contact_frames", s.contact_frames},
-          {"mpjpe_mm", number(s.mpjpe)},
-          {"held_frames", s.held_frames},
-          {"mpjpe_held_mm", number(s.mpjpe_held)},
-          {"pd_mm", number(s.penetration_depth)},
-          {"iv_cm3", number(s.intersection_volume)},
-          {"ciou_pct", number(s.contact_iou)},
-          {"jitter_mm_per_frame2", number(s.jitter)},
-          {"contact_ratio_pct", number(s.contact_ratio)},
-          {"joint_error_mm", numbers(s.joint_error)}};
+  nlohmann::json j = {{"method", s.method}, {"object", s.object}, {"sequences", s.sequences}};
+  put_metrics(j, s);
+  return j;
 }
 
 MetricSummary summary_from(const nlohmann::json& j, const std::string& where) {
   MetricSummary s;
-  s.method = read_string(j, "method", where);
-  s.object = read_string(j, "object", where);
+  get_metrics(j, where, s);
   s.sequences = read_int(j, "sequences", where);
-  s.frames = read_int(j, "frames", where);
-  s.jitter_frames = read_int(j, "jitter_frames", where);
-  s.mesh_frames = read_int(j, "mesh_frames", where);
-  s.contact_frames = read_int(j, "contact_frames", where);
-  s.mpjpe = read_number(j, "mpjpe_mm", where);
-  read_held(j, where, s.held_frames, s.mpjpe_held);
-  s.penetration_depth = read_number(j, "pd_mm", where);
-  s.intersection_volume = read_number(j, "iv_cm3", where);
-  s.contact_iou = read_number(j, "ciou_pct", where);
-  s.jitter = read_number(j, "jitter_mm_per_frame2", where);
-  s.contact_ratio = read_number(j, "contact_ratio_pct", where);
-  s.joint_error = read_numbers(j, "joint_error_mm", where);
   return s;
 }
 
 nlohmann::json row_json(const SequenceMetrics& r) {
-  return {{"method", r.method},
-          {"sequence", r.sequence},
-          {"object", r.object},
-          {"frames", r.frames},
-          {"jitter_frames", r.jitter_frames},
-          {"mesh_frames", r.mesh_frames},
-          {"contact_frames", r.contact_frames},
-          {"mpjpe_mm", number(r.mpjpe)},
-          {"held_frames", r.held_frames},
-          {"mpjpe_held_mm", number(r.mpjpe_held)},
-          {"pd_mm", number(r.penetration_depth)},
-          {"iv_cm3", number(r.intersection_volume)},
-          {"ciou_pct", number(r.contact_iou)},
-          {"jitter_mm_per_frame2", number(r.jitter)},
-          {"contact_ratio_pct", number(r.contact_ratio)},
-          {"joint_error_mm", numbers(r.joint_error)}};
+  nlohmann::json j = {{"method", r.method}, {"sequence", r.sequence}, {"object", r.object}};
+  put_metrics(j, r);
+  return j;
 }
 
 SequenceMetrics row_from(const nlohmann::json& j, const std::string& where) {
   SequenceMetrics r;
-  r.method = read_string(j, "method", where);
+  get_metrics(j, where, r);
   r.sequence = read_string(j, "sequence", where);
-  r.object = read_string(j, "object", where);
-  r.frames = read_int(j, "frames", where);
-  r.jitter_frames = read_int(j, "jitter_frames", where);
-  r.mesh_frames = read_int(j, "mesh_frames", where);
-  r.contact_frames = read_int(j, "contact_frames", where);
-  r.mpjpe = read_number(j, "mpjpe_mm", where);
-  read_held(j, where, r.held_frames, r.mpjpe_held);
-  r.penetration_depth = read_number(j, "pd_mm", where);
-  r.intersection_volume = read_number(j, "iv_cm3", where);
-  r.contact_iou = read_number(j, "ciou_pct", where);
-  r.jitter = read_number(j, "jitter_mm_per_frame2", where);
-  r.contact_ratio = read_number(j, "contact_ratio_pct", where);
-  r.joint_error = read_numbers(j, "joint_error_mm", where);
   return r;
 }
 

@@ -94,7 +94,11 @@ std::string tiny_checkpoint(const std::string& name, bool displacement) {
 }
 
 int run_cli(const std::string& args, std::string* output = nullptr) {
-  const std::string log = (work_dir() / "cli.log").string();
+  // One log per test: CTest runs this file's tests in parallel processes.
+  const std::string log =
+      (work_dir() /
+       (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log"))
+          .string();
   const std::string cmd = std::string(GEARS_CLI) + " " + args + " > " + log + " 2>&1";
   const int rc = std::system(cmd.c_str());
   if (output) {
@@ -207,11 +211,11 @@ TEST(EvalCli, PenetrationTermIsTheSameForSynthesisAndJointInitNetAlone) {
   // on the same posed object: the no-displacement ablation, which synthesis fits from the
   // initial joints, still equals the baseline row. A negative weight is an error naming it.
   if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
-  const std::string data = tiny_dataset("data_cli");
-  const std::string model = tiny_checkpoint("tiny.ckpt", true);
-  const fs::path run = work_dir() / "no_disp_run";
+  const std::string data = tiny_dataset("data_cli_penetration");
+  const std::string model = tiny_checkpoint("tiny_penetration.ckpt", true);
+  const fs::path run = work_dir() / "no_disp_run_penetration";
   fs::create_directories(run);
-  tiny_checkpoint("no_disp_run/best.ckpt", false);
+  tiny_checkpoint("no_disp_run_penetration/best.ckpt", false);
   auto eval = [&](const std::string& weight, const fs::path& out, std::string* printed) {
     fs::remove_all(out);
     return run_cli("eval --model " + model + " --data " + data +
@@ -233,6 +237,7 @@ TEST(EvalCli, PenetrationTermIsTheSameForSynthesisAndJointInitNetAlone) {
   EXPECT_NEAR(r.overall[4].mpjpe, r.overall[1].mpjpe, 1e-3);
   EXPECT_NEAR(r.overall[4].penetration_depth, r.overall[1].penetration_depth, 1e-3);
   std::string err;
-  EXPECT_NE(eval("-1", work_dir() / "bad", &err), 0);  // CLI11 rejects it before the run
+  EXPECT_NE(eval("-1", work_dir() / "bad_penetration", &err),
+            0);  // CLI11 rejects it before the run
   EXPECT_NE(err.find("--penetration-weight"), std::string::npos) << err;
 }
