@@ -76,8 +76,10 @@ void run(const EvalArgs& a) {
   so.fitting.w_penetration = a.penetration_weight;
   so.fitting.penetration_vertices = a.penetration_vertices;
   auto synth_with = [&](Checkpoint* ck) {
-    return [ck, &hand, so](const Sequence& task, const TriangleMesh& mesh) {
-      return synthesize(task, mesh, *ck, hand, so);
+    return [ck, &hand, so](const Sequence& task, const EvalObject& object) {
+      SynthesisOptions o = so;  // one penetration field per object, shared by all its clips
+      if (o.fitting.w_penetration > 0) o.penetration_field = object.penetration_field();
+      return synthesize(task, object.mesh(), *ck, hand, o);
     };
   };
   ModelMethodOptions mo;

@@ -54,7 +54,7 @@ MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::
     g.methods.push_back({"JointInitNet alone",
                          "the same model's initial joints (displacement stage skipped), fitted"});
   g.predict = [synth, hand, options](const Sequence& task, const EvalObject& object) {
-    const Sequence out = synth(task, object.mesh());
+    const Sequence out = synth(task, object);
     GEARS_CHECK(out.has_hand_pose() && out.joints_init.rows() == task.num_frames(),
                 "eval: synthesis returned no fitted hand or no initial joints");
     std::vector<HandMotion> motions{clip_motion(out, hand)};

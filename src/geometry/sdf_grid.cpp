@@ -51,6 +51,17 @@ SdfGrid SdfGrid::build(const MeshQuery& query, float pitch, float padding) {
   return g;
 }
 
+SdfGrid SdfGrid::mirrored_x() const {
+  SdfGrid g = *this;
+  g.m_origin.x() = -m_max.x();
+  g.m_max.x() = -m_origin.x();
+  const size_t nx = static_cast<size_t>(m_dims.x());
+  for (size_t row = 0; row < m_values.size(); row += nx)
+    std::reverse(g.m_values.begin() + static_cast<long>(row),
+                 g.m_values.begin() + static_cast<long>(row + nx));
+  return g;
+}
+
 float SdfGrid::interpolate(const Vec3& p, Vec3* grad) const {
   // Cell index and local coordinates in [0, 1]; the last cell takes points on the far face.
   Eigen::Vector3i c;
@@ -79,6 +90,14 @@ float SdfGrid::interpolate(const Vec3& p, Vec3* grad) const {
             m_pitch;
   }
   return v0 + z * (v1 - v0);
+}
+
+float SdfGrid::lower_bound(const Vec3& p) const {
+  GEARS_CHECK(!m_values.empty(), "SdfGrid: queried before build()");
+  const Vec3 c = p.cwiseMax(m_origin).cwiseMin(m_max);
+  const float d = (p - c).norm();
+  if (d == 0) return interpolate(p, nullptr);
+  return std::max(d, interpolate(c, nullptr) - d);
 }
 
 float SdfGrid::evaluate(const Vec3& p, Vec3* grad) const {

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <tuple>
 
 #include <Eigen/Cholesky>
@@ -27,6 +28,13 @@ using torch::indexing::Slice;
 constexpr double kMm = 1000.0;         // the loss measures positions in millimetres
 constexpr double kAccelEps = 1e-2;     // mm: smooths ‖j̈‖ at zero so its gradient exists
 constexpr double kTranslScale = 0.01;  // translation parameters are centimetres
+// The penetration term skins only the (frame, vertex) pairs within this distance of the object
+// (m). They are chosen again whenever a joint has moved half this far since the last choice: a
+// bone's motion is affine in position, so a vertex between its bone's joints moves no farther
+// than they do, and the pairs left out stay outside and add nothing.
+constexpr float kNearMargin = 0.01f;
+// m: how much farther than at rest a vertex may lie from its nearest joint once posed and shaped.
+constexpr float kPoseSlack = 0.01f;
 
 /// The axis-angle of the same rotation (a + 2πk·â) closest to `prev`, so warm-start angles
 /// do not jump by 2π between frames.
@@ -130,34 +138,121 @@ torch::Tensor spread_vertices(const Points& verts, int count) {
   return torch::tensor(ids, torch::kLong);
 }
 
-/// The penetration term Σ_t Σ_v max(0, −φ_t(v))² (mm²) of `verts` ([T, V, 3], metres) as a
-/// tensor whose value is the energy and whose gradient is the energy's: φ and ∇φ come from
-/// the grid on the CPU, so autograd sees the term as linear in the vertices at this point.
-torch::Tensor penetration_term(const FitObject& object, const torch::Tensor& verts) {
+/// The point of `world` (a hand vertex in frame t) in the object's template frame.
+Vec3 in_template_frame(const FitObject& object, int64_t t, const float* world) {
+  const RigidTransform& pose = object.poses[static_cast<size_t>(t)];
+  return pose.R.cast<float>().transpose() *
+         (Vec3(world[0], world[1], world[2]) - pose.t.cast<float>());
+}
+
+/// The (frame, vertex) pairs the penetration term skins: vertex vertices[p] in frame frames[p],
+/// those of the candidate vertices within kNearMargin of the object.
+class NearPairs {
+ public:
+  /// `candidates` (int64 [C]) of the hand `model`; `rest` its rest skeleton (21 by 3).
+  NearPairs(const HandModel& model, const Points& rest, torch::Tensor candidates)
+      : m_candidates(std::move(candidates)) {
+    // Each candidate's reach from the joint of its heaviest bone b: posed, the vertex is the
+    // blend Σ_k w_k y_k of points y_k rigid with bone k, each |x − J_k| from joint k, and joint
+    // k lies |J_k − J_b| from joint b when the bones are neighbours (FK keeps bone lengths), so
+    // |v − J_b| ≤ Σ_k w_k (|x − J_k| + |J_k − J_b|) at rest values; kPoseSlack covers the
+    // shape's change and bones that are not neighbours.
+    const int64_t* ids = m_candidates.data_ptr<int64_t>();
+    for (int64_t i = 0; i < m_candidates.numel(); ++i) {
+      const Eigen::RowVectorXf w = model.weights.row(ids[i]);
+      Eigen::Index b;
+      w.maxCoeff(&b);
+      const Eigen::RowVector3f x = model.v_template.row(ids[i]);
+      float reach = kPoseSlack;
+      for (int k = 0; k < kNumSkinJoints; ++k)
+        if (w[k] != 0)
+          reach += w[k] * ((x - rest.row(k)).norm() + (rest.row(k) - rest.row(b)).norm());
+      m_bone.push_back(static_cast<int>(b));
+      m_reach.push_back(reach);
+    }
+  }
+
+  torch::Tensor frames = torch::zeros({0}, torch::kLong);
+  torch::Tensor vertices = torch::zeros({0}, torch::kLong);
+
+  /// True before the first choice and once a joint of `joints` ([T, 21, 3]) has moved half of
+  /// kNearMargin since the last.
+  bool stale(const torch::Tensor& joints) const {
+    return !m_joints.defined() ||
+           (joints.detach() - m_joints).norm(2, -1).max().item<float>() > 0.5f * kNearMargin;
+  }
+
+  /// Chooses the pairs for the hand with joints `joints` ([T, 21, 3]), posed by `skin` (pairs'
+  /// frames and vertices → [P, 3] positions). A candidate whose heaviest bone's joint is farther
+  /// from the object than the candidate's reach plus the margin is out without skinning (the
+  /// signed distance is 1-Lipschitz); the rest are skinned and kept when within the margin.
+  template <class Skin>
+  void choose(const FitObject& object, const torch::Tensor& joints, Skin&& skin) {
+    torch::NoGradGuard no_grad;
+    m_joints = joints.detach().clone();
+    const auto J = m_joints.to(torch::kFloat32).contiguous();
+    const int64_t T = J.size(0), C = m_candidates.numel();
+    const float* pj = J.data_ptr<float>();
+    std::vector<float> joint_phi(static_cast<size_t>(T) * kNumSkinJoints);
+    for (int64_t t = 0; t < T; ++t)
+      for (int k = 0; k < kNumSkinJoints; ++k)
+        joint_phi[t * kNumSkinJoints + k] =
+            object.sdf->lower_bound(in_template_frame(object, t, pj + 3 * (t * kNumJoints + k)));
+    const int64_t* ids = m_candidates.data_ptr<int64_t>();
+    std::vector<int64_t> fs, vs;
+    for (int64_t t = 0; t < T; ++t)
+      for (int64_t i = 0; i < C; ++i)
+        if (joint_phi[t * kNumSkinJoints + m_bone[i]] - m_reach[i] < kNearMargin) {
+          fs.push_back(t);
+          vs.push_back(ids[i]);
+        }
+    const auto posed = skin(torch::tensor(fs, torch::kLong), torch::tensor(vs, torch::kLong))
+                           .to(torch::kFloat32)
+                           .contiguous();
+    const float* pv = posed.template data_ptr<float>();
+    std::vector<int64_t> near_f, near_v;
+    for (size_t p = 0; p < fs.size(); ++p)
+      if (object.sdf->value(in_template_frame(object, fs[p], pv + 3 * p)) < kNearMargin) {
+        near_f.push_back(fs[p]);
+        near_v.push_back(vs[p]);
+      }
+    frames = torch::tensor(near_f, torch::kLong);
+    vertices = torch::tensor(near_v, torch::kLong);
+  }
+
+ private:
+  torch::Tensor m_candidates;
+  std::vector<int> m_bone;  // each candidate's heaviest bone
+  std::vector<float> m_reach;
+  torch::Tensor m_joints;  // at the last choice
+};
+
+/// The penetration term Σ_(t,v) max(0, −φ_t(v))² (mm²) of the pairs' vertices `verts` ([P, 3],
+/// metres; frame of each in `frames`) as a tensor whose value is the energy and whose gradient
+/// is the energy's: φ and ∇φ come from the grid on the CPU, so autograd sees the term as
+/// linear in the vertices at this point.
+torch::Tensor penetration_term(const FitObject& object, const torch::Tensor& frames,
+                               const torch::Tensor& verts) {
   const auto v = verts.detach().to(torch::kFloat32).contiguous();
   auto grad = torch::zeros_like(v);
-  const int64_t T = v.size(0), V = v.size(1);
+  const int64_t P = v.size(0);
   const float* pv = v.data_ptr<float>();
+  const int64_t* pt = frames.data_ptr<int64_t>();
   float* pg = grad.data_ptr<float>();
   double energy = 0;
-  for (int64_t t = 0; t < T; ++t) {
-    const RigidTransform& pose = object.poses[static_cast<size_t>(t)];
-    const Mat3 R = pose.R.cast<float>();
-    const Vec3 o = pose.t.cast<float>();
-    for (int64_t i = 0; i < V; ++i) {
-      const int64_t at = 3 * (t * V + i);
-      const Vec3 q = R.transpose() * (Vec3(pv[at], pv[at + 1], pv[at + 2]) - o);
-      Vec3 g;
-      const float phi = object.sdf->value_and_gradient(q, &g);
-      if (phi >= 0) continue;
-      const double depth = -phi * kMm;
-      energy += depth * depth;
-      // d(depth²)/dv = 2·depth·(−kMm ∇φ), ∇φ turned into the world frame.
-      const Vec3 dv = static_cast<float>(-2.0 * depth * kMm) * (R * g);
-      pg[at] = dv.x();
-      pg[at + 1] = dv.y();
-      pg[at + 2] = dv.z();
-    }
+  for (int64_t p = 0; p < P; ++p) {
+    Vec3 g;
+    const float phi =
+        object.sdf->value_and_gradient(in_template_frame(object, pt[p], pv + 3 * p), &g);
+    if (phi >= 0) continue;
+    const double depth = -phi * kMm;
+    energy += depth * depth;
+    // d(depth²)/dv = 2·depth·(−kMm ∇φ), ∇φ turned into the world frame.
+    const Vec3 dv = static_cast<float>(-2.0 * depth * kMm) *
+                    (object.poses[static_cast<size_t>(pt[p])].R.cast<float>() * g);
+    pg[3 * p] = dv.x();
+    pg[3 * p + 1] = dv.y();
+    pg[3 * p + 2] = dv.z();
   }
   const auto linear = (verts * grad.to(verts.dtype())).sum();
   return linear - linear.detach() + energy;
@@ -249,21 +344,32 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     hi = hand->joint_limits().index({Slice(), 1});
   }
 
-  const torch::Tensor contact_ids =
+  const torch::Tensor candidates =
       penetration ? spread_vertices(model.v_template, opt.penetration_vertices) : torch::Tensor();
+  std::optional<NearPairs> near;
+  if (penetration) near.emplace(model, rest, candidates);
 
   FitResult res;
   torch::Tensor fitted;
   auto loss_fn = [&]() {
-    ++res.evaluations;
     const auto theta = torch::cat({orient.unsqueeze(1), pose.view({T, 15, 3})}, 1);
+    const auto shape = betas.expand({T, S});
     torch::Tensor J, verts;
     if (penetration) {
-      std::tie(J, verts) =
-          hand->joints_and_vertices(contact_ids, betas.expand({T, S}), theta, translation());
+      auto skin = [&](const torch::Tensor& frames, const torch::Tensor& vertices) {
+        return hand->joints_and_vertices_at(frames, vertices, shape, theta, translation());
+      };
+      std::tie(J, verts) = skin(near->frames, near->vertices);
+      if (near->stale(J)) {
+        near->choose(opt.object, J, [&](const torch::Tensor& f, const torch::Tensor& v) {
+          return skin(f, v).second;
+        });
+        std::tie(J, verts) = skin(near->frames, near->vertices);
+      }
     } else {
-      J = hand->joints(betas.expand({T, S}), theta, translation());
+      J = hand->joints(shape, theta, translation());
     }
+    ++res.evaluations;
     fitted = J;
     const auto Jmm = J * kMm;
     auto loss = (Jmm - target * kMm).pow(2).sum() / T;  // Eq. 13 data term
@@ -283,7 +389,8 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     if (lo.defined())
       loss = loss + opt.w_limits / T *
                         (torch::relu(pose - hi).pow(2) + torch::relu(lo - pose).pow(2)).sum();
-    if (penetration) loss = loss + opt.w_penetration / T * penetration_term(opt.object, verts);
+    if (penetration)
+      loss = loss + opt.w_penetration / T * penetration_term(opt.object, near->frames, verts);
     return loss;
   };
 

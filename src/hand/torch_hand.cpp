@@ -50,6 +50,12 @@ std::string sizes(const torch::Tensor& t) {
   return s.str();
 }
 
+/// The pose blend-shape feature (R − I) of the 15 local joints, [B, 135].
+torch::Tensor pose_feature(const torch::Tensor& R) {
+  const auto eye = torch::eye(3, R.options());
+  return (R.index({Slice(), Slice(1)}) - eye).reshape({R.size(0), 9 * (kNumSkinJoints - 1)});
+}
+
 }  // namespace
 
 torch::Tensor batch_rodrigues(const torch::Tensor& aa) {
@@ -86,6 +92,21 @@ TorchHandImpl::TorchHandImpl(const HandModel& model) {
   m_all.shapedirs = register_buffer("shapedirs", to_tensor(model.shapedirs));
   m_all.posedirs = register_buffer("posedirs", to_tensor(model.posedirs));
   m_all.weights = register_buffer("weights", to_tensor(model.weights));
+
+  // Each vertex's nonzero weights, for skinning single (frame, vertex) pairs.
+  int K = 1;
+  for (int i = 0; i < V; ++i)
+    K = std::max(K, static_cast<int>((model.weights.row(i).array() != 0.0f).count()));
+  MatrixXfR weight_values = MatrixXfR::Zero(V, K);
+  std::vector<int64_t> weight_joints(static_cast<size_t>(V) * K, 0);
+  for (int i = 0; i < V; ++i)
+    for (int j = 0, slot = 0; j < kNumSkinJoints; ++j)
+      if (model.weights(i, j) != 0.0f) {
+        weight_values(i, slot) = model.weights(i, j);
+        weight_joints[static_cast<size_t>(i) * K + slot++] = j;
+      }
+  m_weight_values = register_buffer("weight_values", to_tensor(weight_values));
+  m_weight_joints = torch::tensor(weight_joints, torch::kLong).view({V, K});
 
   std::vector<int64_t> tips(model.tip_vertex_ids.begin(), model.tip_vertex_ids.end());
   // Integer tensors stay unregistered: Module::to(dtype) would convert them to floats.
@@ -165,18 +186,14 @@ torch::Tensor TorchHandImpl::skeleton_and_tips(const torch::Tensor& transforms,
   return torch::cat({transforms.index({Slice(), Slice(), Slice(0, 3), 3}), tips}, 1);
 }
 
-torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& betas,
-                                  const torch::Tensor& theta, const torch::Tensor& transl,
-                                  torch::Tensor* transforms) {
-  const int64_t B = theta.size(0), S = betas.size(1), N = set.v_template.size(0);
-  const auto J = rest_joints(betas);      // [B, 16, 3]
-  const auto R = batch_rodrigues(theta);  // [B, 16, 3, 3]
-
-  auto v = set.v_template.unsqueeze(0).expand({B, N, 3});
-  if (S > 0) v = v + betas.matmul(set.shapedirs.index({Slice(), Slice(0, S)}).t()).view({B, N, 3});
-  const auto eye = torch::eye(3, R.options());
-  const auto feat = (R.index({Slice(), Slice(1)}) - eye).reshape({B, 9 * (kNumSkinJoints - 1)});
-  if (m_has_posedirs) v = v + feat.matmul(set.posedirs.t()).view({B, N, 3});
+TorchHandImpl::Kinematics TorchHandImpl::kinematics(const torch::Tensor& betas,
+                                                    const torch::Tensor& theta) const {
+  const int64_t B = theta.size(0);
+  Kinematics k;
+  k.J = rest_joints(betas);      // [B, 16, 3]
+  k.R = batch_rodrigues(theta);  // [B, 16, 3, 3]
+  const auto& J = k.J;
+  const auto& R = k.R;
 
   // Forward kinematics level by level: G_k = G_pa R_k, t_k = t_pa + G_pa (J_k − J_pa).
   std::vector<torch::Tensor> Gs = {R.index({Slice(), Slice(0, 1)})};
@@ -192,33 +209,45 @@ torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& bet
     ts.push_back(tp + (Gp * (Jk - Jp).unsqueeze(-2)).sum(-1));
   }
   const auto inv = unlevel_index().to(theta.device());
-  const auto G = torch::cat(Gs, 1).index_select(1, inv);  // [B, 16, 3, 3]
-  const auto t = torch::cat(ts, 1).index_select(1, inv);  // [B, 16, 3]
+  k.G = torch::cat(Gs, 1).index_select(1, inv);  // [B, 16, 3, 3]
+  k.t = torch::cat(ts, 1).index_select(1, inv);  // [B, 16, 3]
 
-  // Transforms relative to the rest pose, blended per vertex: x ↦ G (x − J) + t.
-  const auto a = t - (G * J.unsqueeze(-2)).sum(-1);
-  const auto A = torch::cat({G, a.unsqueeze(-1)}, -1).view({B, kNumSkinJoints, 12});
-  // One GEMM over the whole batch: [N, 16] · [16, B·12].
-  const auto T = set.weights.matmul(A.permute({1, 0, 2}).reshape({kNumSkinJoints, B * 12}))
+  // Transforms relative to the rest pose: x ↦ G (x − J) + t.
+  const auto a = k.t - (k.G * J.unsqueeze(-2)).sum(-1);
+  k.A = torch::cat({k.G, a.unsqueeze(-1)}, -1).view({B, kNumSkinJoints, 12});
+  return k;
+}
+
+torch::Tensor TorchHandImpl::world_transforms(const Kinematics& k, const torch::Tensor& transl) {
+  const int64_t B = k.G.size(0);
+  const auto top = torch::cat({k.G, (k.t + transl.unsqueeze(1)).unsqueeze(-1)}, -1);
+  auto bottom = torch::zeros({B, kNumSkinJoints, 1, 4}, k.G.options());
+  bottom.index_put_({"...", 3}, 1.0);
+  return torch::cat({top, bottom}, -2);
+}
+
+torch::Tensor TorchHandImpl::skin(const VertexSet& set, const torch::Tensor& betas,
+                                  const Kinematics& k, const torch::Tensor& transl) const {
+  const int64_t B = k.R.size(0), S = betas.size(1), N = set.v_template.size(0);
+  auto v = set.v_template.unsqueeze(0).expand({B, N, 3});
+  if (S > 0) v = v + betas.matmul(set.shapedirs.index({Slice(), Slice(0, S)}).t()).view({B, N, 3});
+  if (m_has_posedirs) v = v + pose_feature(k.R).matmul(set.posedirs.t()).view({B, N, 3});
+
+  // The transforms blended per vertex, one GEMM over the whole batch: [N, 16] · [16, B·12].
+  const auto T = set.weights.matmul(k.A.permute({1, 0, 2}).reshape({kNumSkinJoints, B * 12}))
                      .view({N, B, 3, 4})
                      .permute({1, 0, 2, 3});  // [B, N, 3, 4]
-  const auto out = (T.index({"...", Slice(0, 3)}) * v.unsqueeze(-2)).sum(-1) + T.index({"...", 3}) +
-                   transl.unsqueeze(1);
-
-  if (transforms) {
-    const auto top = torch::cat({G, (t + transl.unsqueeze(1)).unsqueeze(-1)}, -1);
-    auto bottom = torch::zeros({B, kNumSkinJoints, 1, 4}, R.options());
-    bottom.index_put_({"...", 3}, 1.0);
-    *transforms = torch::cat({top, bottom}, -2);
-  }
-  return out;
+  return (T.index({"...", Slice(0, 3)}) * v.unsqueeze(-2)).sum(-1) + T.index({"...", 3}) +
+         transl.unsqueeze(1);
 }
 
 TorchHandOutput TorchHandImpl::forward(const torch::Tensor& betas, const torch::Tensor& theta,
                                        const torch::Tensor& transl) {
   check_inputs(betas, theta, transl);
+  const Kinematics k = kinematics(betas, theta);
   TorchHandOutput out;
-  out.verts = skin(m_all, betas, theta, transl, &out.transforms);
+  out.verts = skin(m_all, betas, k, transl);
+  out.transforms = world_transforms(k, transl);
   out.joints = skeleton_and_tips(out.transforms,
                                  out.verts.index_select(1, m_tip_ids.to(out.verts.device())));
   return out;
@@ -227,27 +256,49 @@ TorchHandOutput TorchHandImpl::forward(const torch::Tensor& betas, const torch::
 torch::Tensor TorchHandImpl::joints(const torch::Tensor& betas, const torch::Tensor& theta,
                                     const torch::Tensor& transl) {
   check_inputs(betas, theta, transl);
-  torch::Tensor transforms;
-  const auto tips = skin(m_tips, betas, theta, transl, &transforms);
-  return skeleton_and_tips(transforms, tips);
+  const Kinematics k = kinematics(betas, theta);
+  return skeleton_and_tips(world_transforms(k, transl), skin(m_tips, betas, k, transl));
 }
 
-std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices(
-    const torch::Tensor& ids, const torch::Tensor& betas, const torch::Tensor& theta,
-    const torch::Tensor& transl) {
+std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices_at(
+    const torch::Tensor& frame_ids, const torch::Tensor& vertex_ids, const torch::Tensor& betas,
+    const torch::Tensor& theta, const torch::Tensor& transl) {
   check_inputs(betas, theta, transl);
-  const auto wanted = torch::cat({m_tip_ids, ids.to(torch::kCPU, torch::kLong)});
-  if (!m_subset_ids.defined() || !m_subset_ids.equal(wanted)) {
-    GEARS_CHECK(wanted.numel() == 0 || (wanted.min().item<int64_t>() >= 0 &&
-                                        wanted.max().item<int64_t>() < m_num_verts),
-                "TorchHand: vertex ids must lie in [0, ", m_num_verts, ")");
-    m_subset = select(wanted);
-    m_subset_ids = wanted;
+  const int64_t B = theta.size(0), S = betas.size(1);
+  const auto dev = m_all.v_template.device();
+  const auto frames = frame_ids.to(torch::kCPU, torch::kLong).reshape({-1});
+  const auto ids = vertex_ids.to(torch::kCPU, torch::kLong).reshape({-1});
+  const int64_t P = ids.numel();
+  GEARS_CHECK(frames.numel() == P, "TorchHand: ", frames.numel(), " frame ids for ", P,
+              " vertex ids");
+  GEARS_CHECK(P == 0 || (ids.min().item<int64_t>() >= 0 && ids.max().item<int64_t>() < m_num_verts),
+              "TorchHand: vertex ids must lie in [0, ", m_num_verts, ")");
+  GEARS_CHECK(P == 0 || (frames.min().item<int64_t>() >= 0 && frames.max().item<int64_t>() < B),
+              "TorchHand: frame ids must lie in [0, ", B, ")");
+  const Kinematics k = kinematics(betas, theta);
+  auto joints = skeleton_and_tips(world_transforms(k, transl), skin(m_tips, betas, k, transl));
+
+  const auto f = frames.to(dev), v = ids.to(dev);
+  // Rest position of each pair's vertex with its frame's shape (and pose) blend shapes.
+  auto rest = m_all.v_template.index_select(0, v);  // [P, 3]
+  if (S > 0) {
+    const auto dirs = m_all.shapedirs.view({m_num_verts, 3, -1}).index_select(0, v);
+    rest =
+        rest + (dirs.index({"...", Slice(0, S)}) * betas.index_select(0, f).unsqueeze(1)).sum(-1);
   }
-  torch::Tensor transforms;
-  const auto v = skin(m_subset, betas, theta, transl, &transforms);
-  return {skeleton_and_tips(transforms, v.index({Slice(), Slice(0, kNumFingers)})),
-          v.index({Slice(), Slice(kNumFingers)})};
+  if (m_has_posedirs) {
+    const auto dirs = m_all.posedirs.view({m_num_verts, 3, -1}).index_select(0, v);
+    rest = rest + (dirs * pose_feature(k.R).index_select(0, f).unsqueeze(1)).sum(-1);
+  }
+  // Each pair's transform: its vertex's nonzero weights over its frame's joint transforms.
+  const int64_t K = m_weight_joints.size(1);
+  const auto slots =
+      (f.unsqueeze(1) * kNumSkinJoints + m_weight_joints.to(dev).index_select(0, v)).reshape({-1});
+  const auto A = k.A.reshape({B * kNumSkinJoints, 12}).index_select(0, slots).view({P, K, 12});
+  const auto M = (m_weight_values.index_select(0, v).unsqueeze(-1) * A).sum(1).view({P, 3, 4});
+  auto verts = (M.index({"...", Slice(0, 3)}) * rest.unsqueeze(1)).sum(-1) + M.index({"...", 3}) +
+               transl.index_select(0, f);
+  return {joints, verts};
 }
 
 torch::Tensor TorchHandImpl::pca_to_pose(const torch::Tensor& pca) const {

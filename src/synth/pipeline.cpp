@@ -62,8 +62,8 @@ void add_windows(const std::vector<int>& starts, const WindowJoints& joints, int
 }
 
 Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
-                 const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas,
-                 bool penetration) {
+                 const ModelConfig& config, const SynthesisOptions& options,
+                 const Eigen::VectorXf& betas) {
   GEARS_CHECK(betas.size() == 0 || betas.size() == hand.num_betas(), "the hand shape has ",
               betas.size(), " values (hand_betas) but the hand model has ", hand.num_betas(),
               " shape components");
@@ -73,14 +73,20 @@ Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
   s.left = left;
   s.hand = hand.side == "right" ? hand : hand.mirrored();
   s.mesh = left ? mirror_mesh(mesh) : mesh;
-  s.surfaces = make_object_surfaces(s.mesh, config, seed + 17);
+  s.surfaces = make_object_surfaces(s.mesh, config, options.seed + 17);
   const Points rest = rest_skeleton(s.hand, Eigen::VectorXf::Zero(s.hand.num_betas()));
   s.rest = torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
   s.query = std::make_unique<MeshQuery>(s.mesh);
   s.betas = betas;
   if (betas.size()) s.hand_rest = rest_skeleton(s.hand, betas);
   s.relaxed = relaxed_wrist_joints(s.hand, betas);
-  if (penetration) s.penetration = penetration_field(s.mesh);
+  if (options.fit && options.fitting.w_penetration > 0) {
+    const auto& given = options.penetration_field;
+    if (!given)
+      s.penetration = penetration_field(s.mesh);
+    else
+      s.penetration = left ? std::make_shared<const SdfGrid>(given->mirrored_x()) : given;
+  }
   return s;
 }
 

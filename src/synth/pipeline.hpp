@@ -33,10 +33,12 @@ struct Scene {
   std::shared_ptr<const SdfGrid> penetration;
 };
 
-/// `betas`: the known hand shape, or empty. `penetration`: also build Scene::penetration.
+/// `betas`: the known hand shape, or empty. With the fit's penetration term on (options.fit and
+/// options.fitting.w_penetration > 0), Scene::penetration is options.penetration_field
+/// (mirrored for a left task), else built from the scene's mesh.
 Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
-                 const ModelConfig& config, uint64_t seed, const Eigen::VectorXf& betas = {},
-                 bool penetration = false);
+                 const ModelConfig& config, const SynthesisOptions& options,
+                 const Eigen::VectorXf& betas = {});
 
 /// A wrist or object trajectory given in the task's frame, in the scene's (right-handed) frame.
 Trajectory scene_trajectory(const Scene& scene, const Points& transl, const Points& orient,

@@ -34,8 +34,8 @@ struct StreamingSynthesizer::Impl {
        double fps, const SynthesisOptions& o)
       : ckpt(c),
         options(o),
-        scene(synth_detail::make_scene(mesh, hand, s == "left", c.model->config(), o.seed,
-                                       o.hand_betas, o.fit && o.fitting.w_penetration > 0)),
+        scene(
+            synth_detail::make_scene(mesh, hand, s == "left", c.model->config(), o, o.hand_betas)),
         side(s) {
     GEARS_CHECK(s == "right" || s == "left",
                 "streaming synthesis: side must be 'right' or 'left', got '", s, "'");

@@ -96,8 +96,7 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   const Eigen::VectorXf& betas =
       options.hand_betas.size() || options.ignore_task_shape ? options.hand_betas : task.hand_betas;
   const synth_detail::Scene scene =
-      synth_detail::make_scene(mesh_in, hand_in, task.side == "left", config, options.seed, betas,
-                               options.fit && options.fitting.w_penetration > 0);
+      synth_detail::make_scene(mesh_in, hand_in, task.side == "left", config, options, betas);
   const Trajectory wrist =
       synth_detail::scene_trajectory(scene, task.wrist_pos, task.wrist_orient, task.fps);
   const Trajectory object =

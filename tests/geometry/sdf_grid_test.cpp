@@ -151,3 +151,50 @@ TEST(SdfGrid, HoledSphereKeepsItsSign) {
   EXPECT_GT(total, 10000);
   EXPECT_EQ(wrong, 0);
 }
+
+TEST(SdfGrid, MirroredInXIsTheFieldOfTheMirroredObject) {
+  // A box off the yz-plane: the mirrored field is negative where the mirrored box is (x < 0)
+  // and equals the original field at the mirrored point, with the gradient mirrored too.
+  TriangleMesh b = box(Vec3(0.04f, 0.03f, 0.02f));
+  b.vertices.col(0).array() += 0.05f;
+  b.vertices.col(1).array() += 0.01f;
+  const SdfGrid g = SdfGrid::build(b, 0.002f, 0.01f);
+  const SdfGrid m = g.mirrored_x();
+  EXPECT_EQ(m.dims(), g.dims());
+  EXPECT_LT(m.value(Vec3(-0.05f, 0.01f, 0.0f)), -0.009f);
+  EXPECT_GT(m.value(Vec3(0.05f, 0.01f, 0.0f)), 0.05f);
+  std::mt19937 rng(4);
+  const Points pts = random_points(500, rng, Vec3(0.0f, -0.04f, -0.04f), Vec3(0.1f, 0.06f, 0.04f));
+  const Vec3 flip(-1, 1, 1);
+  for (int i = 0; i < pts.rows(); ++i) {
+    const Vec3 p = pts.row(i).transpose();
+    const Vec3 q = p.cwiseProduct(flip);
+    EXPECT_NEAR(m.value(q), g.value(p), 1e-6f) << p.transpose();
+    EXPECT_LT((m.gradient(q) - g.gradient(p).cwiseProduct(flip)).norm(), 1e-4f) << p.transpose();
+  }
+}
+
+TEST(SdfGrid, LowerBoundNeverExceedsTheDistance) {
+  // A 2 cm ball in a grid padded by 5 mm: at points up to 10 cm away (most outside the grid)
+  // the bound stays below the exact distance |p| − r (up to the interpolation error inside),
+  // and outside the grid it is at least the distance to the grid box.
+  const float r = 0.02f, pitch = 0.001f;
+  const SdfGrid g = SdfGrid::build(icosphere(r, 4), pitch, 0.005f);
+  std::mt19937 rng(6);
+  const Points pts = random_points(2000, rng, Vec3::Constant(-0.1f), Vec3::Constant(0.1f));
+  int outside = 0;
+  for (int i = 0; i < pts.rows(); ++i) {
+    const Vec3 p = pts.row(i).transpose();
+    const float lb = g.lower_bound(p);
+    EXPECT_LE(lb, p.norm() - r + 0.2f * pitch) << p.transpose();
+    const Vec3 gmax = g.origin() + pitch * (g.dims().array() - 1).cast<float>().matrix();
+    const float to_box = (p - p.cwiseMax(g.origin()).cwiseMin(gmax)).norm();
+    if (to_box > 0) {
+      ++outside;
+      EXPECT_GE(lb, to_box - 1e-6f) << p.transpose();
+    } else {
+      EXPECT_EQ(lb, g.value(p));
+    }
+  }
+  EXPECT_GT(outside, 1000);
+}

@@ -218,25 +218,39 @@ TEST(TorchHand, FewerBetasAndPca) {
   EXPECT_THROW(th->forward(torch::zeros({3, 2}), theta.view({3, 48}), transl), Error);
 }
 
-TEST(TorchHand, JointsAndVerticesOfASubsetMatchForward) {
-  // Skinning only some vertices gives forward's joints and those rows of its vertices, for
-  // a changing subset too (the cached buffers follow the ids); bad ids are an error.
+TEST(TorchHand, JointsAndVerticesAtPairsMatchForward) {
+  // Skinning single (frame, vertex) pairs, each with its nonzero weights, gives forward's
+  // joints and those entries of its vertices, with the same gradients (the test hand has pose
+  // blend shapes, so that path is covered too); bad ids are an error.
   const HandModel m = test::make_test_hand();
   TorchHand th(m);
-  torch::NoGradGuard no_grad;
-  const auto betas = torch::randn({4, 2});
-  const auto theta = 0.3 * torch::randn({4, 16, 3});
-  const auto transl = torch::randn({4, 3});
+  th->to(torch::kFloat64);
+  const auto opts = torch::TensorOptions().dtype(torch::kFloat64);
+  const auto betas = torch::randn({4, 2}, opts);
+  const auto theta = (0.3 * torch::randn({4, 16, 3}, opts)).set_requires_grad(true);
+  const auto transl = torch::randn({4, 3}, opts);
+  const auto frames = torch::tensor({0, 3, 3, 1, 2, 0}, torch::kLong);
+  const auto ids = torch::tensor({5, 0, 7, 7, 2, m.num_verts() - 1}, torch::kLong);
   const auto full = th->forward(betas, theta, transl);
-  for (const std::vector<int64_t>& pick : {std::vector<int64_t>{3, 0, 7}, {1, 2}}) {
-    const auto ids = torch::tensor(pick, torch::kLong);
-    const auto [joints, verts] = th->joints_and_vertices(ids, betas, theta, transl);
-    EXPECT_LT((joints - full.joints).abs().max().item<float>(), 1e-6f);
-    EXPECT_LT((verts - full.verts.index_select(1, ids)).abs().max().item<float>(), 1e-6f);
-  }
+  const auto expected = full.verts.index({frames, ids});
+  const auto [joints, verts] = th->joints_and_vertices_at(frames, ids, betas, theta, transl);
+  EXPECT_LT((joints - full.joints).abs().max().item<double>(), 1e-12);
+  EXPECT_LT((verts - expected).abs().max().item<double>(), 1e-12);
+  const auto w = torch::randn({6, 3}, opts);
+  const auto g_full = torch::autograd::grad({(expected * w).sum()}, {theta})[0];
+  const auto g_pairs = torch::autograd::grad({(verts * w).sum()}, {theta})[0];
+  EXPECT_LT((g_full - g_pairs).abs().max().item<double>(), 1e-10);
+
   EXPECT_THROW(
-      th->joints_and_vertices(torch::tensor({int64_t{m.num_verts()}}), betas, theta, transl),
+      th->joints_and_vertices_at(torch::tensor({int64_t{0}}),
+                                 torch::tensor({int64_t{m.num_verts()}}), betas, theta, transl),
       Error);
+  EXPECT_THROW(th->joints_and_vertices_at(torch::tensor({int64_t{4}}), torch::tensor({int64_t{0}}),
+                                          betas, theta, transl),
+               Error);
+  EXPECT_THROW(th->joints_and_vertices_at(torch::tensor({int64_t{0}, int64_t{1}}),
+                                          torch::tensor({int64_t{0}}), betas, theta, transl),
+               Error);
 }
 
 TEST(TorchHand, GradientsMatchFiniteDifferences) {

@@ -28,6 +28,21 @@ double wrist_turn(const Sequence& s, int t) {
                            axis_angle_to_matrix(s.wrist_orient.row(t).transpose().cast<double>()));
 }
 
+/// Σ over the hand's vertices of their squared depth (mm²) inside a ball of `radius` whose
+/// centre is `centre` in the object's template frame (which only translates), mean over frames.
+double ball_penetration(const Sequence& out, const Vec3& centre, float radius) {
+  double sum = 0;
+  for (int t = 0; t < out.num_frames(); ++t) {
+    const Vec3 c = out.obj_transl.row(t).transpose() + centre;
+    for (Eigen::Index v = 0; v < out.verts.cols() / 3; ++v) {
+      const double depth =
+          1e3 * (radius - (out.verts.block<1, 3>(t, 3 * v).transpose() - c).norm());
+      if (depth > 0) sum += depth * depth;
+    }
+  }
+  return sum / out.num_frames();
+}
+
 /// The task mirrored into a left hand's (x negated), as a left-hand clip of the same scene.
 Sequence mirrored_left(Sequence task) {
   task.side = "left";
@@ -107,18 +122,8 @@ TEST(Synthesize, PenetrationWeightKeepsTheHandOutOfTheObject) {
   const float radius = 0.015f;
   const TriangleMesh ball = icosphere(radius, 3);
   const int T = 8;
-  // Σ over vertices of the squared depth inside the ball (mm²), mean over frames.
   auto penetration = [&](const Sequence& out) {
-    double sum = 0;
-    for (int t = 0; t < T; ++t) {
-      const Vec3 c = out.obj_transl.row(t).transpose();
-      for (Eigen::Index v = 0; v < out.verts.cols() / 3; ++v) {
-        const double depth =
-            1e3 * (radius - (out.verts.block<1, 3>(t, 3 * v).transpose() - c).norm());
-        if (depth > 0) sum += depth * depth;
-      }
-    }
-    return sum / T;
+    return ball_penetration(out, Vec3::Zero(), radius);
   };
   SynthesisOptions o;
   o.write_vertices = true;
@@ -136,6 +141,45 @@ TEST(Synthesize, PenetrationWeightKeepsTheHandOutOfTheObject) {
     const double pushed = penetration(synthesize(task, mesh, ck, right, o));
     EXPECT_GT(plain, 1000.0) << (left ? "left" : "right");  // ~150 vertices, ~7 mm deep
     EXPECT_LT(pushed, 0.1 * plain) << (left ? "left" : "right");
+  }
+}
+
+TEST(Synthesize, AGivenPenetrationFieldIsUsedAndMirroredForALeftHand) {
+  // SynthesisOptions::penetration_field is the field of the task's mesh. The ball sits 2 cm off
+  // its template origin, so an unmirrored field for the left twin would lie 4 cm from the ball
+  // (no push at all: checked, about the plain penetration); mirrored, the fit pushes the hand
+  // out as with the field synthesis builds itself. For the right task the given field is the
+  // one synthesis would build, and the result is the same.
+  Checkpoint ck = test::tiny_model();
+  const HandModel right = load_hand_or_default("", "right");
+  const float radius = 0.015f;
+  const Vec3 centre(0.02f, 0.0f, 0.0f);
+  TriangleMesh ball = icosphere(radius, 3);
+  ball.vertices.rowwise() += centre.transpose();
+  const int T = 8;
+  SynthesisOptions o;
+  o.write_vertices = true;
+  o.hand_betas = Eigen::VectorXf::Zero(right.num_betas());
+  Sequence onto_finger = test::task(T);
+  const Sequence first = synthesize(onto_finger, icosphere(0.04f, 3), ck, right, o);
+  for (int t = 0; t < T; ++t)
+    onto_finger.obj_transl.row(t) = first.joints.block<1, 3>(t, 3 * 18) - centre.transpose();
+  for (const bool left : {false, true}) {
+    const char* side = left ? "left" : "right";
+    const Sequence task = left ? mirrored_left(onto_finger) : onto_finger;
+    const TriangleMesh mesh = left ? mirror_mesh(ball) : ball;
+    const Vec3 c = left ? Vec3(-centre.x(), centre.y(), centre.z()) : centre;
+    o.fitting.w_penetration = 0.0f;
+    const double plain = ball_penetration(synthesize(task, mesh, ck, right, o), c, radius);
+    o.fitting.w_penetration = 5.0f;
+    const Sequence built = synthesize(task, mesh, ck, right, o);
+    o.penetration_field = penetration_field(mesh);
+    const Sequence given = synthesize(task, mesh, ck, right, o);
+    o.penetration_field = nullptr;
+    EXPECT_GT(plain, 1000.0) << side;
+    EXPECT_LT(ball_penetration(built, c, radius), 0.3 * plain) << side;
+    EXPECT_LT(ball_penetration(given, c, radius), 0.3 * plain) << side;
+    if (!left) EXPECT_LT((given.joints - built.joints).cwiseAbs().maxCoeff(), 1e-6f);
   }
 }
 

@@ -29,9 +29,10 @@ HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task);
 HandMotion fit_motion(const HandModel& hand, const MatrixXfR& joints, const Points& wrist_pos,
                       const FitOptions& fitting = {});
 
-/// Runs synthesis of a task with one checkpoint (bound by the caller, who owns the model):
+/// Runs synthesis of a task with one checkpoint (bound by the caller, who owns the model) on
+/// the evaluated object (its mesh, and its penetration_field when fitting has that term):
 /// returns the synthesised clip with joints, joints_init and the fitted hand.
-using SynthesizeFn = std::function<Sequence(const Sequence& task, const TriangleMesh& mesh)>;
+using SynthesizeFn = std::function<Sequence(const Sequence& task, const EvalObject& object)>;
 
 /// Settings of the model methods.
 struct ModelMethodOptions {

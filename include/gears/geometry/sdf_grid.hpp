@@ -28,6 +28,10 @@ class SdfGrid {
   /// the value at the clamped point, an upper bound of the true distance (the SDF is
   /// 1-Lipschitz) that keeps growing away from the object.
   float value(const Vec3& p) const;
+  /// A lower bound of the mesh's signed distance at p, for culling: value(p) inside the grid;
+  /// outside it the larger of the distance to the grid box (the mesh lies inside it) and the
+  /// value at the clamped point minus the distance to it (the distance is 1-Lipschitz).
+  float lower_bound(const Vec3& p) const;
   /// The exact gradient of value(p) (of the trilinear interpolant inside a cell, of the
   /// outside extension beyond the box). About unit length away from the medial axis.
   Vec3 gradient(const Vec3& p) const;
@@ -37,6 +41,10 @@ class SdfGrid {
   Eigen::VectorXf value_batch(const Points& points) const;
   /// #Q by 3 gradients for #Q by 3 points.
   Points gradient_batch(const Points& points) const;
+
+  /// The field of the mesh mirrored in x (x ↦ −x, as a left hand's scene mirrors a right
+  /// one's): value(−x, y, z) of the result is value(x, y, z) of this grid, node for node.
+  SdfGrid mirrored_x() const;
 
   /// Position of node (0, 0, 0).
   const Vec3& origin() const { return m_origin; }

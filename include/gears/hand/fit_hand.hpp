@@ -64,9 +64,10 @@ struct FitOptions {
   /// eval fill that in from the task.
   float w_penetration = 0.0f;
   /// The term reads this many hand vertices, spread over the hand by farthest-point sampling
-  /// (0: all of them). Skinning and SDF reads scale with the count: 500 of the open hand's
-  /// 2,000 fit 3× faster (bench/hand_bench BM_Fit120) with the same MPJPE but about half the
-  /// penetration removed (docs/HAND.md).
+  /// (0: all of them). Of those it skins only the (frame, vertex) pairs within 1 cm of the
+  /// object, chosen again whenever a joint has moved 5 mm (the others cannot reach inside
+  /// before then). 500 of the open hand's 2,000 fit about 3× faster (bench/hand_bench BM_Fit120)
+  /// with the same MPJPE but about half the penetration removed (docs/HAND.md).
   int penetration_vertices = 0;
   FitObject object;
   /// True when the penetration term is on: a positive weight and an object.

@@ -38,13 +38,15 @@ class TorchHandImpl : public torch::nn::Module {
   torch::Tensor joints(const torch::Tensor& betas, const torch::Tensor& theta,
                        const torch::Tensor& transl);
 
-  /// Joints [B, 21, 3] and the posed vertices `ids` (int64 [K], CPU) as [B, K, 3], skinning
-  /// only the tips and those vertices, so it costs O(B·K). The fit's penetration term reads a
-  /// spread subset this way. The subset's buffers are kept for the next call with equal ids.
-  std::pair<torch::Tensor, torch::Tensor> joints_and_vertices(const torch::Tensor& ids,
-                                                              const torch::Tensor& betas,
-                                                              const torch::Tensor& theta,
-                                                              const torch::Tensor& transl);
+  /// Joints [B, 21, 3] and posed vertices at (frame, vertex) pairs: row p of the second
+  /// tensor [P, 3] is vertex `vertex_ids`[p] in frame `frame_ids`[p] (both int64 [P], CPU).
+  /// Skins the tips and those pairs alone, each with its nonzero skinning weights, so it costs
+  /// O(B + P). The fit's penetration term reads the pairs near the object this way.
+  std::pair<torch::Tensor, torch::Tensor> joints_and_vertices_at(const torch::Tensor& frame_ids,
+                                                                 const torch::Tensor& vertex_ids,
+                                                                 const torch::Tensor& betas,
+                                                                 const torch::Tensor& theta,
+                                                                 const torch::Tensor& transl);
 
   /// PCA pose space (needs hands_components). Uses smplx's default flat_hand_mean = false:
   /// local pose = hands_mean + coeffs · hands_components[:N], so zero coefficients give the
@@ -82,9 +84,20 @@ class TorchHandImpl : public torch::nn::Module {
   /// 5 posed tip vertices `tips` [B, 5, 3].
   static torch::Tensor skeleton_and_tips(const torch::Tensor& transforms,
                                          const torch::Tensor& tips);
-  /// LBS of one vertex set; also returns the shaped rest joints and world transforms.
-  torch::Tensor skin(const VertexSet& set, const torch::Tensor& betas, const torch::Tensor& theta,
-                     const torch::Tensor& transl, torch::Tensor* transforms);
+  /// Forward kinematics of a batch: what skinning needs of the joints.
+  struct Kinematics {
+    torch::Tensor R;  ///< [B, 16, 3, 3] local rotations (Rodrigues of theta)
+    torch::Tensor J;  ///< [B, 16, 3] shaped rest joints
+    torch::Tensor G;  ///< [B, 16, 3, 3] world rotations
+    torch::Tensor t;  ///< [B, 16, 3] posed joint positions, before transl
+    torch::Tensor A;  ///< [B, 16, 12] rest → posed transforms x ↦ G (x − J) + t, row-major 3×4
+  };
+  Kinematics kinematics(const torch::Tensor& betas, const torch::Tensor& theta) const;
+  /// World joint frames [B, 16, 4, 4] (rotation, joint position + transl).
+  static torch::Tensor world_transforms(const Kinematics& k, const torch::Tensor& transl);
+  /// LBS of one vertex set, [B, N, 3].
+  torch::Tensor skin(const VertexSet& set, const torch::Tensor& betas, const Kinematics& k,
+                     const torch::Tensor& transl) const;
   void check_inputs(const torch::Tensor& betas, const torch::Tensor& theta,
                     const torch::Tensor& transl) const;
 
@@ -93,8 +106,10 @@ class TorchHandImpl : public torch::nn::Module {
   bool m_has_pca = false;
   bool m_has_posedirs = false;
   VertexSet m_all, m_tips;
-  torch::Tensor m_subset_ids;  ///< tips then the ids of the last joints_and_vertices call
-  VertexSet m_subset;
+  /// Each vertex's nonzero skinning weights (K = the most any vertex has; unused slots weigh
+  /// 0 on joint 0): joints int64 [V, K] (unregistered, as to(dtype) would make it float) and
+  /// weights [V, K].
+  torch::Tensor m_weight_joints, m_weight_values;
   torch::Tensor m_J_template;   ///< [16, 3] J_regressor · v_template
   torch::Tensor m_J_shapedirs;  ///< [48, S] J_regressor applied to each shape direction
   torch::Tensor m_hands_components, m_hands_mean, m_joint_limits, m_faces, m_tip_ids;

@@ -4,6 +4,7 @@
 /// JointDisplacementNet over sliding windows → hand fitting (paper §3.1–3.4).
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "gears/core/sequence.hpp"
@@ -23,6 +24,9 @@ struct SynthesisOptions {
   bool hold_wrist_orientation = true;
   bool write_vertices = false;  ///< also fill Sequence::verts
   FitOptions fitting;
+  /// With fitting.w_penetration > 0: the mesh's penetration_field when the caller has it (eval
+  /// keeps one per object); null: synthesis builds it (about 0.5 s for a 20 cm object).
+  std::shared_ptr<const SdfGrid> penetration_field;
   uint64_t seed = 0;  ///< cube-sensor draws
   /// The known shape of the hand (as many values as the hand model has shape components):
   /// the JointInitNet's mean-hand joints are moved onto this hand's skeleton, the IK aligns
