@@ -146,10 +146,10 @@ TEST(Synthesize, PenetrationWeightKeepsTheHandOutOfTheObject) {
 
 TEST(Synthesize, AGivenPenetrationFieldIsUsedAndMirroredForALeftHand) {
   // SynthesisOptions::penetration_field is the field of the task's mesh. The ball sits 2 cm off
-  // its template origin, so an unmirrored field for the left twin would lie 4 cm from the ball
-  // (no push at all: checked, about the plain penetration); mirrored, the fit pushes the hand
-  // out as with the field synthesis builds itself. For the right task the given field is the
-  // one synthesis would build, and the result is the same.
+  // its template origin, so an unmirrored field for the left twin lies 4 cm from the ball (the
+  // hand then stays at 0.21 of the plain penetration: checked); mirrored, the fit pushes the
+  // hand out as with the field synthesis builds itself (0.025). For the right task the given field
+  // is the one synthesis would build, and the result is the same.
   Checkpoint ck = test::tiny_model();
   const HandModel right = load_hand_or_default("", "right");
   const float radius = 0.015f;
@@ -177,8 +177,8 @@ TEST(Synthesize, AGivenPenetrationFieldIsUsedAndMirroredForALeftHand) {
     const Sequence given = synthesize(task, mesh, ck, right, o);
     o.penetration_field = nullptr;
     EXPECT_GT(plain, 1000.0) << side;
-    EXPECT_LT(ball_penetration(built, c, radius), 0.3 * plain) << side;
-    EXPECT_LT(ball_penetration(given, c, radius), 0.3 * plain) << side;
+    EXPECT_LT(ball_penetration(built, c, radius), 0.1 * plain) << side;  // measured 0.025
+    EXPECT_LT(ball_penetration(given, c, radius), 0.1 * plain) << side;  // unmirrored: 0.21
     if (!left) EXPECT_LT((given.joints - built.joints).cwiseAbs().maxCoeff(), 1e-6f);
   }
 }
