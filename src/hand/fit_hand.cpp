@@ -33,7 +33,8 @@ constexpr double kTranslScale = 0.01;  // translation parameters are centimetres
 // bone's motion is affine in position, so a vertex between its bone's joints moves no farther
 // than they do, and the pairs left out stay outside and add nothing.
 constexpr float kNearMargin = 0.01f;
-// m: how much farther than at rest a vertex may lie from its nearest joint once posed and shaped.
+// m: how much farther than its rest reach a vertex may lie from its heaviest bone's joint once
+// posed and shaped (NearPairs).
 constexpr float kPoseSlack = 0.01f;
 
 /// The axis-angle of the same rotation (a + 2πk·â) closest to `prev`, so warm-start angles
