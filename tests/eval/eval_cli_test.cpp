@@ -93,6 +93,25 @@ std::string tiny_checkpoint(const std::string& name, bool displacement) {
   return path;
 }
 
+/// What an eval CLI test evaluates, in a folder of its own (`tag`; CTest runs the tests at
+/// once): the tiny dataset, the tiny model, and a run folder `no_disp_run` holding the
+/// no-displacement ablation's best.ckpt.
+struct CliInputs {
+  std::string data, model;
+  fs::path ablation_run;
+};
+
+CliInputs cli_inputs(const std::string& tag) {
+  fs::create_directories(work_dir() / tag);
+  CliInputs in;
+  in.data = tiny_dataset(tag + "/data");
+  in.model = tiny_checkpoint(tag + "/tiny.ckpt", true);
+  in.ablation_run = work_dir() / tag / "no_disp_run";
+  fs::create_directories(in.ablation_run);
+  tiny_checkpoint(tag + "/no_disp_run/best.ckpt", false);
+  return in;
+}
+
 int run_cli(const std::string& args, std::string* output = nullptr) {
   // One log per test: CTest runs this file's tests in parallel processes.
   const std::string log =
@@ -138,11 +157,7 @@ TEST(EvalRetrieval, FindsATrainingFramesOwnHand) {
 
 TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
   if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
-  const std::string data = tiny_dataset("data_cli");
-  const std::string model = tiny_checkpoint("tiny.ckpt", true);
-  const fs::path run = work_dir() / "no_disp_run";
-  fs::create_directories(run);
-  const std::string ablation = tiny_checkpoint("no_disp_run/best.ckpt", false);
+  const auto [data, model, run] = cli_inputs("baselines");
   const fs::path out = work_dir() / "report";
   fs::remove_all(out);
   std::string printed;
@@ -211,11 +226,9 @@ TEST(EvalCli, PenetrationTermIsTheSameForSynthesisAndJointInitNetAlone) {
   // on the same posed object: the no-displacement ablation, which synthesis fits from the
   // initial joints, still equals the baseline row. A negative weight is an error naming it.
   if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
-  const std::string data = tiny_dataset("data_cli_penetration");
-  const std::string model = tiny_checkpoint("tiny_penetration.ckpt", true);
-  const fs::path run = work_dir() / "no_disp_run_penetration";
-  fs::create_directories(run);
-  tiny_checkpoint("no_disp_run_penetration/best.ckpt", false);
+  const CliInputs inputs = cli_inputs("penetration");
+  const std::string &data = inputs.data, &model = inputs.model;
+  const fs::path& run = inputs.ablation_run;
   auto eval = [&](const std::string& weight, const fs::path& out, std::string* printed) {
     fs::remove_all(out);
     return run_cli("eval --model " + model + " --data " + data +
