@@ -139,12 +139,30 @@ torch::Tensor spread_vertices(const Points& verts, int count) {
   return torch::tensor(ids, torch::kLong);
 }
 
-/// The point of `world` (a hand vertex in frame t) in the object's template frame.
-Vec3 in_template_frame(const FitObject& object, int64_t t, const float* world) {
-  const RigidTransform& pose = object.poses[static_cast<size_t>(t)];
-  return pose.R.cast<float>().transpose() *
-         (Vec3(world[0], world[1], world[2]) - pose.t.cast<float>());
-}
+/// The fit's object with its poses in float, converted once: the penetration term and the
+/// choice of near pairs read them for every pair at every evaluation.
+class PosedObject {
+ public:
+  explicit PosedObject(const FitObject& object) : m_sdf(object.sdf.get()) {
+    for (const RigidTransform& pose : object.poses) {
+      m_R.push_back(pose.R.cast<float>());
+      m_t.push_back(pose.t.cast<float>());
+    }
+  }
+  const SdfGrid& sdf() const { return *m_sdf; }
+  /// Template → world rotation of frame t.
+  const Mat3& rotation(int64_t t) const { return m_R[static_cast<size_t>(t)]; }
+  /// The point `world` (x, y, z; a hand vertex in frame t) in the object's template frame.
+  Vec3 in_template_frame(int64_t t, const float* world) const {
+    return rotation(t).transpose() *
+           (Vec3(world[0], world[1], world[2]) - m_t[static_cast<size_t>(t)]);
+  }
+
+ private:
+  const SdfGrid* m_sdf;
+  std::vector<Mat3> m_R;
+  std::vector<Vec3> m_t;
+};
 
 /// The (frame, vertex) pairs the penetration term skins: vertex vertices[p] in frame frames[p],
 /// those of the candidate vertices within kNearMargin of the object.
@@ -188,7 +206,7 @@ class NearPairs {
   /// from the object than the candidate's reach plus the margin is out without skinning (the
   /// signed distance is 1-Lipschitz); the rest are skinned and kept when within the margin.
   template <class Skin>
-  void choose(const FitObject& object, const torch::Tensor& joints, Skin&& skin) {
+  void choose(const PosedObject& object, const torch::Tensor& joints, Skin&& skin) {
     torch::NoGradGuard no_grad;
     m_joints = joints.detach().clone();
     const auto J = m_joints.to(torch::kFloat32).contiguous();
@@ -198,7 +216,7 @@ class NearPairs {
     for (int64_t t = 0; t < T; ++t)
       for (int k = 0; k < kNumSkinJoints; ++k)
         joint_phi[t * kNumSkinJoints + k] =
-            object.sdf->lower_bound(in_template_frame(object, t, pj + 3 * (t * kNumJoints + k)));
+            object.sdf().lower_bound(object.in_template_frame(t, pj + 3 * (t * kNumJoints + k)));
     const int64_t* ids = m_candidates.data_ptr<int64_t>();
     std::vector<int64_t> fs, vs;
     for (int64_t t = 0; t < T; ++t)
@@ -213,7 +231,7 @@ class NearPairs {
     const float* pv = posed.template data_ptr<float>();
     std::vector<int64_t> near_f, near_v;
     for (size_t p = 0; p < fs.size(); ++p)
-      if (object.sdf->value(in_template_frame(object, fs[p], pv + 3 * p)) < kNearMargin) {
+      if (object.sdf().value(object.in_template_frame(fs[p], pv + 3 * p)) < kNearMargin) {
         near_f.push_back(fs[p]);
         near_v.push_back(vs[p]);
       }
@@ -232,7 +250,7 @@ class NearPairs {
 /// metres; frame of each in `frames`) as a tensor whose value is the energy and whose gradient
 /// is the energy's: φ and ∇φ come from the grid on the CPU, so autograd sees the term as
 /// linear in the vertices at this point.
-torch::Tensor penetration_term(const FitObject& object, const torch::Tensor& frames,
+torch::Tensor penetration_term(const PosedObject& object, const torch::Tensor& frames,
                                const torch::Tensor& verts) {
   const auto v = verts.detach().to(torch::kFloat32).contiguous();
   auto grad = torch::zeros_like(v);
@@ -244,13 +262,12 @@ torch::Tensor penetration_term(const FitObject& object, const torch::Tensor& fra
   for (int64_t p = 0; p < P; ++p) {
     Vec3 g;
     const float phi =
-        object.sdf->value_and_gradient(in_template_frame(object, pt[p], pv + 3 * p), &g);
+        object.sdf().value_and_gradient(object.in_template_frame(pt[p], pv + 3 * p), &g);
     if (phi >= 0) continue;
     const double depth = -phi * kMm;
     energy += depth * depth;
     // d(depth²)/dv = 2·depth·(−kMm ∇φ), ∇φ turned into the world frame.
-    const Vec3 dv = static_cast<float>(-2.0 * depth * kMm) *
-                    (object.poses[static_cast<size_t>(pt[p])].R.cast<float>() * g);
+    const Vec3 dv = static_cast<float>(-2.0 * depth * kMm) * (object.rotation(pt[p]) * g);
     pg[3 * p] = dv.x();
     pg[3 * p + 1] = dv.y();
     pg[3 * p + 2] = dv.z();
@@ -348,7 +365,11 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   const torch::Tensor candidates =
       penetration ? spread_vertices(model.v_template, opt.penetration_vertices) : torch::Tensor();
   std::optional<NearPairs> near;
-  if (penetration) near.emplace(model, rest, candidates);
+  std::optional<PosedObject> posed_object;
+  if (penetration) {
+    near.emplace(model, rest, candidates);
+    posed_object.emplace(opt.object);
+  }
 
   FitResult res;
   torch::Tensor fitted;
@@ -362,7 +383,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
       };
       std::tie(J, verts) = skin(near->frames, near->vertices);
       if (near->stale(J)) {
-        near->choose(opt.object, J, [&](const torch::Tensor& f, const torch::Tensor& v) {
+        near->choose(*posed_object, J, [&](const torch::Tensor& f, const torch::Tensor& v) {
           return skin(f, v).second;
         });
         std::tie(J, verts) = skin(near->frames, near->vertices);
@@ -391,7 +412,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
       loss = loss + opt.w_limits / T *
                         (torch::relu(pose - hi).pow(2) + torch::relu(lo - pose).pow(2)).sum();
     if (penetration)
-      loss = loss + opt.w_penetration / T * penetration_term(opt.object, near->frames, verts);
+      loss = loss + opt.w_penetration / T * penetration_term(*posed_object, near->frames, verts);
     return loss;
   };
 
