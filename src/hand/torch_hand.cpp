@@ -50,6 +50,150 @@ std::string sizes(const torch::Tensor& t) {
   return s.str();
 }
 
+/// The hand's tables that skinning single (frame, vertex) pairs reads (SkinPairs).
+struct PairTables {
+  torch::Tensor v_template;  ///< [V, 3]
+  torch::Tensor shapedirs;   ///< [3V, S]
+  torch::Tensor joints;      ///< int64 [V, K]: the joints of each vertex's nonzero weights
+  torch::Tensor weights;     ///< [V, K] those weights (unused slots weigh 0)
+};
+
+/// Linear blend skinning of single (frame, vertex) pairs as one autograd node of plain loops,
+/// the blend of TorchHandImpl::skin's GEMM for a few pairs. Pair p, vertex v in frame f, is
+/// M_p [x_p; 1] + transl_f with the rest position x_p = v̄_v + S_v β_f (+ offset_p, the pose
+/// blend shapes where the hand has them) and M_p = Σ_s w_vs A_{f, j_vs} over its K weights.
+/// Inputs: A [B, 16, 12] row-major 3×4 rest → posed transforms, betas [B, S'], transl [B, 3],
+/// offsets [P, 3] or empty; frames and vertices int64 [P]. Differentiable (once) in A,
+/// betas, transl and offsets.
+class SkinPairs : public torch::autograd::Function<SkinPairs> {
+ public:
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& A,
+                               const torch::Tensor& betas, const torch::Tensor& transl,
+                               const torch::Tensor& offsets, const torch::Tensor& frames,
+                               const torch::Tensor& vertices, const PairTables& tables) {
+    const Pairs pairs{A.contiguous(),      betas.contiguous(),    offsets.contiguous(),
+                      frames.contiguous(), vertices.contiguous(), tables};
+    ctx->save_for_backward({pairs.A, pairs.betas, pairs.offsets, pairs.frames, pairs.vertices});
+    ctx->saved_data["v_template"] = tables.v_template;
+    ctx->saved_data["shapedirs"] = tables.shapedirs;
+    ctx->saved_data["joints"] = tables.joints;
+    ctx->saved_data["weights"] = tables.weights;
+    ctx->saved_data["batch"] = transl.size(0);
+    auto out = transl.index_select(0, pairs.frames).contiguous();  // [P, 3], the translation
+    dispatch(A, [&](auto zero) {
+      using S = decltype(zero);
+      S* po = out.data_ptr<S>();
+      pairs.each<S>([&](int64_t p, int64_t, int64_t, const S* M, const S* x) {
+        for (int r = 0; r < 3; ++r)
+          po[3 * p + r] +=
+              M[4 * r] * x[0] + M[4 * r + 1] * x[1] + M[4 * r + 2] * x[2] + M[4 * r + 3];
+      });
+    });
+    return out;
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad_out) {
+    const auto saved = ctx->get_saved_variables();
+    const PairTables tables{
+        ctx->saved_data["v_template"].toTensor(), ctx->saved_data["shapedirs"].toTensor(),
+        ctx->saved_data["joints"].toTensor(), ctx->saved_data["weights"].toTensor()};
+    const Pairs pairs{saved[0], saved[1], saved[2], saved[3], saved[4], tables};
+    const auto g = grad_out[0].contiguous();
+    auto dA = torch::zeros_like(pairs.A);
+    auto dbetas = torch::zeros_like(pairs.betas);
+    auto dtransl = torch::zeros({ctx->saved_data["batch"].toInt(), 3}, pairs.A.options());
+    dtransl.index_add_(0, pairs.frames, g);
+    auto dx = torch::empty_like(g);  // ∂/∂x_p, also the offsets' gradient
+    dispatch(pairs.A, [&](auto zero) {
+      using S = decltype(zero);
+      const S* pg = g.data_ptr<S>();
+      S* pdA = dA.data_ptr<S>();
+      S* pdb = dbetas.data_ptr<S>();
+      S* pdx = dx.data_ptr<S>();
+      const S* dirs = tables.shapedirs.data_ptr<S>();
+      const int64_t* pj = tables.joints.data_ptr<int64_t>();
+      const S* pw = tables.weights.data_ptr<S>();
+      const int64_t K = tables.joints.size(1), NS = pairs.betas.size(1),
+                    SD = tables.shapedirs.size(1);
+      pairs.each<S>([&](int64_t p, int64_t f, int64_t v, const S* M, const S* x) {
+        const S* gp = pg + 3 * p;
+        S* gx = pdx + 3 * p;
+        for (int c = 0; c < 3; ++c)  // ∂/∂x = M₃ₓ₃ᵀ g
+          gx[c] = M[c] * gp[0] + M[4 + c] * gp[1] + M[8 + c] * gp[2];
+        for (int c = 0; c < 3; ++c)  // ∂/∂β_f = S_vᵀ ∂/∂x
+          for (int64_t s = 0; s < NS; ++s) pdb[f * NS + s] += gx[c] * dirs[(3 * v + c) * SD + s];
+        for (int64_t s = 0; s < K; ++s) {  // ∂/∂A_{f,j} = w g [x; 1]ᵀ
+          const S w = pw[v * K + s];
+          if (w == 0) continue;
+          S* d = pdA + 12 * (f * kNumSkinJoints + pj[v * K + s]);
+          for (int r = 0; r < 3; ++r) {
+            const S wg = w * gp[r];
+            d[4 * r] += wg * x[0];
+            d[4 * r + 1] += wg * x[1];
+            d[4 * r + 2] += wg * x[2];
+            d[4 * r + 3] += wg;
+          }
+        }
+      });
+    });
+    return {dA,
+            dbetas,
+            dtransl,
+            pairs.offsets.numel() > 0 ? dx : torch::Tensor(),
+            torch::Tensor(),
+            torch::Tensor(),
+            torch::Tensor()};
+  }
+
+ private:
+  struct Pairs {
+    torch::Tensor A, betas, offsets, frames, vertices;
+    const PairTables& tables;
+    /// Calls fn(p, frame, vertex, M_p, x_p) for every pair: M_p the blended 3×4 transform, x_p
+    /// the rest position.
+    template <class S, class Fn>
+    void each(Fn&& fn) const {
+      const S* pA = A.data_ptr<S>();
+      const S* pb = betas.data_ptr<S>();
+      const S* po = offsets.numel() > 0 ? offsets.data_ptr<S>() : nullptr;
+      const S* pt = tables.v_template.data_ptr<S>();
+      const S* dirs = tables.shapedirs.data_ptr<S>();
+      const S* pw = tables.weights.data_ptr<S>();
+      const int64_t* pf = frames.data_ptr<int64_t>();
+      const int64_t* pv = vertices.data_ptr<int64_t>();
+      const int64_t* pj = tables.joints.data_ptr<int64_t>();
+      const int64_t P = frames.numel(), K = tables.joints.size(1), NS = betas.size(1),
+                    SD = tables.shapedirs.size(1);
+      for (int64_t p = 0; p < P; ++p) {
+        const int64_t f = pf[p], v = pv[p];
+        S x[3];
+        for (int c = 0; c < 3; ++c) {
+          x[c] = pt[3 * v + c] + (po ? po[3 * p + c] : S(0));
+          for (int64_t s = 0; s < NS; ++s) x[c] += dirs[(3 * v + c) * SD + s] * pb[f * NS + s];
+        }
+        S M[12] = {};
+        for (int64_t s = 0; s < K; ++s) {
+          const S w = pw[v * K + s];
+          if (w == 0) continue;
+          const S* a = pA + 12 * (f * kNumSkinJoints + pj[v * K + s]);
+          for (int i = 0; i < 12; ++i) M[i] += w * a[i];
+        }
+        fn(p, f, v, M, x);
+      }
+    }
+  };
+
+  /// fn(S{}) with S the scalar type of `t`: float or double.
+  template <class Fn>
+  static void dispatch(const torch::Tensor& t, Fn&& fn) {
+    if (t.scalar_type() == torch::kFloat64) return fn(double{});
+    GEARS_CHECK(t.scalar_type() == torch::kFloat32,
+                "TorchHand: pairs are skinned in float or double");
+    fn(float{});
+  }
+};
+
 /// The pose blend-shape feature (R − I) of the 15 local joints, [B, 135].
 torch::Tensor pose_feature(const torch::Tensor& R) {
   const auto eye = torch::eye(3, R.options());
@@ -264,8 +408,10 @@ std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices_at(
     const torch::Tensor& frame_ids, const torch::Tensor& vertex_ids, const torch::Tensor& betas,
     const torch::Tensor& theta, const torch::Tensor& transl) {
   check_inputs(betas, theta, transl);
-  const int64_t B = theta.size(0), S = betas.size(1);
+  const int64_t B = theta.size(0);
   const auto dev = m_all.v_template.device();
+  GEARS_CHECK(dev.is_cpu(), "TorchHand: joints_and_vertices_at runs on the CPU (the hand is on ",
+              dev.str(), ")");
   const auto frames = frame_ids.to(torch::kCPU, torch::kLong).reshape({-1});
   const auto ids = vertex_ids.to(torch::kCPU, torch::kLong).reshape({-1});
   const int64_t P = ids.numel();
@@ -278,26 +424,14 @@ std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices_at(
   const Kinematics k = kinematics(betas, theta);
   auto joints = skeleton_and_tips(world_transforms(k, transl), skin(m_tips, betas, k, transl));
 
-  const auto f = frames.to(dev), v = ids.to(dev);
-  // Rest position of each pair's vertex with its frame's shape (and pose) blend shapes.
-  auto rest = m_all.v_template.index_select(0, v);  // [P, 3]
-  if (S > 0) {
-    const auto dirs = m_all.shapedirs.view({m_num_verts, 3, -1}).index_select(0, v);
-    rest =
-        rest + (dirs.index({"...", Slice(0, S)}) * betas.index_select(0, f).unsqueeze(1)).sum(-1);
-  }
+  // The pose blend shapes of each pair's vertex in its frame, where the hand has them.
+  auto offsets = torch::zeros({0}, k.A.options());
   if (m_has_posedirs) {
-    const auto dirs = m_all.posedirs.view({m_num_verts, 3, -1}).index_select(0, v);
-    rest = rest + (dirs * pose_feature(k.R).index_select(0, f).unsqueeze(1)).sum(-1);
+    const auto dirs = m_all.posedirs.view({m_num_verts, 3, -1}).index_select(0, ids);
+    offsets = (dirs * pose_feature(k.R).index_select(0, frames).unsqueeze(1)).sum(-1);
   }
-  // Each pair's transform: its vertex's nonzero weights over its frame's joint transforms.
-  const int64_t K = m_weight_joints.size(1);
-  const auto slots =
-      (f.unsqueeze(1) * kNumSkinJoints + m_weight_joints.to(dev).index_select(0, v)).reshape({-1});
-  const auto A = k.A.reshape({B * kNumSkinJoints, 12}).index_select(0, slots).view({P, K, 12});
-  const auto M = (m_weight_values.index_select(0, v).unsqueeze(-1) * A).sum(1).view({P, 3, 4});
-  auto verts = (M.index({"...", Slice(0, 3)}) * rest.unsqueeze(1)).sum(-1) + M.index({"...", 3}) +
-               transl.index_select(0, f);
+  const PairTables tables{m_all.v_template, m_all.shapedirs, m_weight_joints, m_weight_values};
+  auto verts = SkinPairs::apply(k.A, betas.to(k.A.dtype()), transl, offsets, frames, ids, tables);
   return {joints, verts};
 }
 

@@ -220,15 +220,16 @@ TEST(TorchHand, FewerBetasAndPca) {
 
 TEST(TorchHand, JointsAndVerticesAtPairsMatchForward) {
   // Skinning single (frame, vertex) pairs, each with its nonzero weights, gives forward's
-  // joints and those entries of its vertices, with the same gradients (the test hand has pose
-  // blend shapes, so that path is covered too); bad ids are an error.
+  // joints and those entries of its vertices, with the same gradients in shape, pose and
+  // translation (the test hand has pose blend shapes, so that path is covered too); bad ids are
+  // an error.
   const HandModel m = test::make_test_hand();
   TorchHand th(m);
   th->to(torch::kFloat64);
   const auto opts = torch::TensorOptions().dtype(torch::kFloat64);
-  const auto betas = torch::randn({4, 2}, opts);
+  const auto betas = torch::randn({4, 2}, opts).set_requires_grad(true);
   const auto theta = (0.3 * torch::randn({4, 16, 3}, opts)).set_requires_grad(true);
-  const auto transl = torch::randn({4, 3}, opts);
+  const auto transl = torch::randn({4, 3}, opts).set_requires_grad(true);
   const auto frames = torch::tensor({0, 3, 3, 1, 2, 0}, torch::kLong);
   const auto ids = torch::tensor({5, 0, 7, 7, 2, m.num_verts() - 1}, torch::kLong);
   const auto full = th->forward(betas, theta, transl);
@@ -237,9 +238,13 @@ TEST(TorchHand, JointsAndVerticesAtPairsMatchForward) {
   EXPECT_LT((joints - full.joints).abs().max().item<double>(), 1e-12);
   EXPECT_LT((verts - expected).abs().max().item<double>(), 1e-12);
   const auto w = torch::randn({6, 3}, opts);
-  const auto g_full = torch::autograd::grad({(expected * w).sum()}, {theta})[0];
-  const auto g_pairs = torch::autograd::grad({(verts * w).sum()}, {theta})[0];
-  EXPECT_LT((g_full - g_pairs).abs().max().item<double>(), 1e-10);
+  const auto g_full = torch::autograd::grad({(expected * w).sum()}, {betas, theta, transl});
+  const auto g_pairs = torch::autograd::grad({(verts * w).sum()}, {betas, theta, transl});
+  for (int i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);  // 0 betas, 1 theta, 2 transl
+    EXPECT_GT(g_full[i].abs().max().item<double>(), 1e-3);
+    EXPECT_LT((g_full[i] - g_pairs[i]).abs().max().item<double>(), 1e-10);
+  }
 
   EXPECT_THROW(
       th->joints_and_vertices_at(torch::tensor({int64_t{0}}),

@@ -41,7 +41,8 @@ class TorchHandImpl : public torch::nn::Module {
   /// Joints [B, 21, 3] and posed vertices at (frame, vertex) pairs: row p of the second
   /// tensor [P, 3] is vertex `vertex_ids`[p] in frame `frame_ids`[p] (both int64 [P], CPU).
   /// Skins the tips and those pairs alone, each with its nonzero skinning weights, so it costs
-  /// O(B + P). The fit's penetration term reads the pairs near the object this way.
+  /// O(B + P), in one autograd node of plain loops (the hand must be on the CPU). The fit's
+  /// penetration term reads the pairs near the object this way.
   std::pair<torch::Tensor, torch::Tensor> joints_and_vertices_at(const torch::Tensor& frame_ids,
                                                                  const torch::Tensor& vertex_ids,
                                                                  const torch::Tensor& betas,
