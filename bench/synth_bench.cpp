@@ -76,15 +76,18 @@ Sequence reach_and_carry() {
   return s;
 }
 
-/// Argument: 0 the shipped model, 1 paper sizes.
+/// Argument: 0 the shipped model, 1 paper sizes, 2 the shipped model with fitting's
+/// penetration term (`gears synthesize --penetration-weight 1`: its field is built per call).
 void BM_Synthesize120Frames(benchmark::State& state) {
   const HandModel hand = load_hand_or_default("", "right");
   const Sequence task = reach_and_carry();
-  Checkpoint& ck = model(static_cast<int>(state.range(0)));
+  Checkpoint& ck = model(state.range(0) == 1 ? 1 : 0);
+  SynthesisOptions options;
+  if (state.range(0) == 2) options.fitting.w_penetration = 1.0f;
   SynthesisTimings sum;
   for (auto _ : state) {
     SynthesisTimings t;
-    const Sequence out = synthesize(task, mug(), ck, hand, {}, &t);
+    const Sequence out = synthesize(task, mug(), ck, hand, options, &t);
     benchmark::DoNotOptimize(out.joints.data());
     sum.sensors += t.sensors, sum.networks += t.networks, sum.ik_and_local += t.ik_and_local;
     sum.fitting += t.fitting, sum.total += t.total;
@@ -95,6 +98,9 @@ void BM_Synthesize120Frames(benchmark::State& state) {
   state.counters["ik_local_ms"] = 1e3 * sum.ik_and_local / n;
   state.counters["fitting_ms"] = 1e3 * sum.fitting / n;
   state.counters["total_ms"] = 1e3 * sum.total / n;
+  // The scene: object surface samples, the mesh query and the penetration field.
+  state.counters["scene_ms"] =
+      1e3 * (sum.total - sum.sensors - sum.networks - sum.ik_and_local - sum.fitting) / n;
   // Windows of the default 30 frames with 15 overlap over 120 frames: 7.
   state.counters["networks_ms_per_window"] = 1e3 * sum.networks / n / 7;
 }
@@ -129,6 +135,7 @@ void BM_StreamingPerFrame(benchmark::State& state) {
 BENCHMARK(BM_Synthesize120Frames)
     ->Arg(0)
     ->Arg(1)
+    ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0)
     ->UseRealTime();
