@@ -158,18 +158,22 @@ const TriangleMesh& MeshQuery::mesh() const {
   return m_impl->mesh;
 }
 
-ClosestPoint MeshQuery::closest_point(const Vec3& p) const {
+ClosestPoint MeshQuery::closest_point(const Vec3& p, float bound) const {
   ClosestSearch s{&m_impl->mesh, p.cast<double>()};
   if (m_impl->mesh.num_faces() == 0) return s.best;
   RTC_ALIGN(16) RTCPointQuery query;
   query.x = p.x();
   query.y = p.y();
   query.z = p.z();
-  query.radius = std::numeric_limits<float>::infinity();
+  // A bound is widened by a relative 1e-5, so rounding in the caller's sum cannot cull the face.
+  query.radius = std::isfinite(bound) ? std::max(bound, 0.0f) * (1 + 1e-5f) + 1e-9f
+                                      : std::numeric_limits<float>::infinity();
   query.time = 0;
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   rtcPointQuery(m_impl->scene, &query, &context, closest_callback, &s);
+  if (!std::isfinite(s.best_d2) && std::isfinite(bound))
+    return closest_point(p);  // a bound below the distance: search the whole mesh
   s.best.distance = static_cast<float>(std::sqrt(s.best_d2));
   return s.best;
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "gears/core/error.hpp"
 #include "gears/geometry/voxelize.hpp"
@@ -40,11 +41,16 @@ SdfGrid SdfGrid::build(const MeshQuery& query, float pitch, float padding) {
   const long n = static_cast<long>(inside.size());
   g.m_values.resize(inside.size());
   detail::parallel_for(n, 1024, [&](long b, long e) {
+    float previous = std::numeric_limits<float>::infinity();  // distance of node idx − 1
     for (long idx = b; idx < e; ++idx) {
       const long i = idx % nx, j = (idx / nx) % ny, k = idx / (nx * ny);
       const Vec3 p = g.m_origin + pitch * Vec3(static_cast<float>(i), static_cast<float>(j),
                                                static_cast<float>(k));
-      const float d = query.closest_point(p).distance;
+      // The row's previous node is `pitch` away, so the distance is at most its plus pitch
+      // (triangle inequality): a search radius that makes the query several times faster.
+      const float bound = i > 0 ? previous + pitch : std::numeric_limits<float>::infinity();
+      const float d = query.closest_point(p, bound).distance;
+      previous = d;
       g.m_values[static_cast<size_t>(idx)] = inside[static_cast<size_t>(idx)] ? -d : d;
     }
   });

@@ -62,6 +62,25 @@ TEST(MeshQuery, ClosestPointMatchesBruteForce) {
   }
 }
 
+TEST(MeshQuery, ABoundOnTheDistanceGivesTheSameClosestPoint) {
+  // A bound at or above the distance prunes the search and changes nothing; one below it (a
+  // caller's mistake) falls back to the whole mesh.
+  const TriangleMesh m = icosphere(0.05f, 3);
+  const MeshQuery q(m);
+  std::mt19937 rng(5);
+  const Points pts = test::random_points(300, rng, 0.12f);
+  for (int i = 0; i < pts.rows(); ++i) {
+    const Vec3 p = pts.row(i).transpose();
+    const ClosestPoint exact = q.closest_point(p);
+    for (float bound : {exact.distance, exact.distance + 0.004f, 0.5f * exact.distance}) {
+      const ClosestPoint c = q.closest_point(p, bound);
+      EXPECT_EQ(c.face, exact.face);
+      EXPECT_EQ(c.distance, exact.distance);
+      EXPECT_EQ(c.point, exact.point);
+    }
+  }
+}
+
 TEST(MeshQuery, InsideOfClosedBoxAndSphere) {
   const MeshQuery qb(box(Vec3(0.1f, 0.2f, 0.3f)));
   EXPECT_TRUE(qb.is_inside(Vec3(0, 0, 0)));

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "gears/core/error.hpp"
+#include "gears/geometry/mesh_query.hpp"
 #include "gears/geometry/primitives.hpp"
 
 using namespace gears;
@@ -197,4 +198,27 @@ TEST(SdfGrid, LowerBoundNeverExceedsTheDistance) {
     }
   }
   EXPECT_GT(outside, 1000);
+}
+
+TEST(SdfGrid, NodesHoldTheExactDistance) {
+  // Every node is the exact distance to the mesh, signed (build searches with its row
+  // neighbour's distance as a bound, which must not change an answer).
+  const TriangleMesh m =
+      box(Vec3(0.06f, 0.04f, 0.02f))
+          .transformed(RigidTransform::from_axis_angle(Vec3d(0.3, 0.2, 0.1), Vec3d::Zero()));
+  const MeshQuery q(m);
+  const float pitch = 0.004f;
+  const SdfGrid g = SdfGrid::build(q, pitch, 0.01f);
+  const Eigen::Vector3i n = g.dims();
+  int checked = 0;
+  for (int k = 0; k < n.z(); ++k)
+    for (int j = 0; j < n.y(); ++j)
+      for (int i = 0; i < n.x(); ++i) {
+        const Vec3 p = g.origin() + pitch * Vec3(static_cast<float>(i), static_cast<float>(j),
+                                                 static_cast<float>(k));
+        const float v = g.values()[static_cast<size_t>((k * n.y() + j) * n.x() + i)];
+        ASSERT_EQ(std::abs(v), q.closest_point(p).distance) << i << ' ' << j << ' ' << k;
+        ++checked;
+      }
+  EXPECT_GT(checked, 1000);
 }

@@ -73,7 +73,11 @@ class MeshQuery {
   const TriangleMesh& mesh() const;
 
   /// Closest surface point to p (Embree point query with an exact point-triangle distance).
-  ClosestPoint closest_point(const Vec3& p) const;
+  /// `bound`, when finite, must be at least the distance (e.g. a neighbour's distance plus
+  /// their spacing): the search then starts with that radius, which prunes most of the BVH,
+  /// and gives the same answer.
+  ClosestPoint closest_point(const Vec3& p,
+                             float bound = std::numeric_limits<float>::infinity()) const;
   /// closest_point for each row of #Q by 3 points (two threads for large batches).
   ClosestPoints closest_point_batch(const Points& points) const;
 
