@@ -179,7 +179,9 @@ TEST(Synthesize, AGivenPenetrationFieldIsUsedAndMirroredForALeftHand) {
     EXPECT_GT(plain, 1000.0) << side;
     EXPECT_LT(ball_penetration(built, c, radius), 0.1 * plain) << side;  // measured 0.025
     EXPECT_LT(ball_penetration(given, c, radius), 0.1 * plain) << side;  // unmirrored: 0.21
-    if (!left) EXPECT_LT((given.joints - built.joints).cwiseAbs().maxCoeff(), 1e-6f);
+    if (!left) {
+      EXPECT_LT((given.joints - built.joints).cwiseAbs().maxCoeff(), 1e-6f);
+    }
   }
 }
 
