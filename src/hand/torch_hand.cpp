@@ -103,7 +103,6 @@ class SkinPairs : public torch::autograd::Function<SkinPairs> {
     auto dA = torch::zeros_like(pairs.A);
     auto dbetas = torch::zeros_like(pairs.betas);
     auto dtransl = torch::zeros({ctx->saved_data["batch"].toInt(), 3}, pairs.A.options());
-    dtransl.index_add_(0, pairs.frames, g);
     auto dx = torch::empty_like(g);  // ∂/∂x_p, also the offsets' gradient
     dispatch(pairs.A, [&](auto zero) {
       using S = decltype(zero);
@@ -111,6 +110,7 @@ class SkinPairs : public torch::autograd::Function<SkinPairs> {
       S* pdA = dA.data_ptr<S>();
       S* pdb = dbetas.data_ptr<S>();
       S* pdx = dx.data_ptr<S>();
+      S* pdt = dtransl.data_ptr<S>();
       const S* dirs = tables.shapedirs.data_ptr<S>();
       const int64_t* pj = tables.joints.data_ptr<int64_t>();
       const S* pw = tables.weights.data_ptr<S>();
@@ -119,7 +119,8 @@ class SkinPairs : public torch::autograd::Function<SkinPairs> {
       pairs.each<S>([&](int64_t p, int64_t f, int64_t v, const S* M, const S* x) {
         const S* gp = pg + 3 * p;
         S* gx = pdx + 3 * p;
-        for (int c = 0; c < 3; ++c)  // ∂/∂x = M₃ₓ₃ᵀ g
+        for (int c = 0; c < 3; ++c) pdt[3 * f + c] += gp[c];  // ∂/∂transl_f = g
+        for (int c = 0; c < 3; ++c)                           // ∂/∂x = M₃ₓ₃ᵀ g
           gx[c] = M[c] * gp[0] + M[4 + c] * gp[1] + M[8 + c] * gp[2];
         for (int c = 0; c < 3; ++c)  // ∂/∂β_f = S_vᵀ ∂/∂x
           for (int64_t s = 0; s < NS; ++s) pdb[f * NS + s] += gx[c] * dirs[(3 * v + c) * SD + s];
