@@ -74,7 +74,7 @@ class MeshQuery {
 
   /// Closest surface point to p (Embree point query with an exact point-triangle distance).
   /// `bound`, when finite, must be at least the distance (e.g. a neighbour's distance plus
-  /// their spacing): the search then starts with that radius, which prunes most of the BVH,
+  /// their spacing): the search then starts with that radius, which prunes the BVH walk,
   /// and gives the same answer.
   ClosestPoint closest_point(const Vec3& p,
                              float bound = std::numeric_limits<float>::infinity()) const;
