@@ -8,7 +8,6 @@
 
 #include "commands.hpp"
 #include "gears/core/error.hpp"
-#include "gears/core/paths.hpp"
 #include "gears/eval/baselines.hpp"
 #include "gears/eval/evaluate.hpp"
 #include "gears/eval/report.hpp"
@@ -31,13 +30,6 @@ struct EvalArgs {
   int penetration_vertices = FitOptions().penetration_vertices;
   uint64_t seed = 0;
 };
-
-std::string default_model() {
-  const std::string p = assets_dir() + "/models/gears-cpu-small.ckpt";
-  GEARS_CHECK(fs::exists(p), "eval: no shipped model at ", p,
-              "; pass --model CKPT (train one with `gears train` or scripts/train-default)");
-  return p;
-}
 
 /// A checkpoint file, or a training run folder (its best.ckpt, else last.ckpt).
 std::string checkpoint_path(const std::string& p) {
@@ -87,7 +79,7 @@ void run(const EvalArgs& a) {
   mo.hold_wrist_orientation = so.hold_wrist_orientation;
   mo.joint_init = a.baselines;
 
-  const std::string model_file = checkpoint_path(a.model.empty() ? default_model() : a.model);
+  const std::string model_file = checkpoint_path(a.model.empty() ? shipped_model("eval") : a.model);
   models.push_back(std::make_unique<Checkpoint>(load_checkpoint(model_file, device)));
   std::vector<MethodGroup> groups;
   groups.push_back(model_methods(

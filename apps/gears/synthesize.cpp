@@ -2,12 +2,10 @@
 /// @brief `gears synthesize TASK -o OUT.npz`: hand poses that grasp the object along the given
 /// hand and object trajectories (DESIGN §1).
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
 #include "gears/core/error.hpp"
-#include "gears/core/paths.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/io/sequence_io.hpp"
 #include "gears/synth/synthesize.hpp"
@@ -25,18 +23,11 @@ struct SynthesizeArgs {
   uint64_t seed = 0;
 };
 
-std::string default_model() {
-  const std::string p = assets_dir() + "/models/gears-cpu-small.ckpt";
-  GEARS_CHECK(std::filesystem::exists(p), "synthesize: no shipped model at ", p,
-              "; pass --model CKPT (train one with `gears train` or scripts/train-default)");
-  return p;
-}
-
 void run(const SynthesizeArgs& a) {
   Sequence task = read_task(a.task);
   const TriangleMesh mesh = a.mesh.empty() ? task_mesh(task, a.task) : TriangleMesh::load(a.mesh);
   Checkpoint ckpt =
-      load_checkpoint(a.model.empty() ? default_model() : a.model,
+      load_checkpoint(a.model.empty() ? shipped_model("synthesize") : a.model,
                       a.device.empty() ? std::nullopt : std::optional<std::string>(a.device));
   const HandModel hand = load_hand_or_default(a.hand, "right");
   SynthesisOptions o;

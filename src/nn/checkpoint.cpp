@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "gears/core/error.hpp"
+#include "gears/core/paths.hpp"
 
 namespace gears {
 namespace {
@@ -94,6 +95,17 @@ void save_checkpoint(const std::string& path, GearsModel& model, const ModelConf
     std::filesystem::remove(tmp, ec);
     GEARS_FAIL(path, ": cannot move the checkpoint into place (", ec.message(), ")");
   }
+}
+
+std::string shipped_model_path() {
+  return assets_dir() + "/models/gears-cpu-small.ckpt";
+}
+
+std::string shipped_model(const std::string& command) {
+  const std::string p = shipped_model_path();
+  GEARS_CHECK(std::filesystem::exists(p), command, ": no shipped model at ", p,
+              "; pass --model CKPT (train one with `gears train` or scripts/train-default)");
+  return p;
 }
 
 Checkpoint load_checkpoint(const std::string& path, const std::optional<std::string>& device) {

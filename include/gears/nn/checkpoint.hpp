@@ -39,6 +39,14 @@ void save_checkpoint(const std::string& path, GearsModel& model, const ModelConf
 Checkpoint load_checkpoint(const std::string& path,
                            const std::optional<std::string>& device = std::nullopt);
 
+/// The shipped model's file, assets_dir() + "/models/gears-cpu-small.ckpt" (scripts/train-default
+/// makes it); it may not exist.
+std::string shipped_model_path();
+
+/// shipped_model_path() when the file exists; else throws gears::Error that names `command`
+/// and says how to get a model (--model CKPT, gears train, scripts/train-default).
+std::string shipped_model(const std::string& command);
+
 /// The checkpoint's weights in a model built from `config`, which must build the same networks
 /// and sensors (check_same_architecture); for settings read at run time, such as the
 /// iterative-refinement ablation's inference.refine_iterations (paper Table 3).
