@@ -215,6 +215,7 @@ void visit_config(V& root, ModelConfig& c) {
     r.field("disp_loss", c.train.disp_loss);
     r.field("init_noise", c.train.init_noise);
     r.field("init_bend", c.train.init_bend);
+    r.field("refine_passes", c.train.refine_passes);
     r.field("seed", c.train.seed);
   });
   root.section("data", [&](V& r) { r.field("use_synthetic", c.data.use_synthetic); });
@@ -320,6 +321,12 @@ void validate(const ModelConfig& c, const std::string& source) {
   positive(c.train.t0_epochs, "train.t0_epochs");
   positive(c.train.epochs, "train.epochs");
   positive(c.inference.refine_iterations, "inference.refine_iterations");
+  positive(c.train.refine_passes, "train.refine_passes");
+  GEARS_CHECK(c.train.refine_passes == 1 || c.train.refine_passes == c.inference.refine_iterations,
+              source, ": 'train.refine_passes' (", c.train.refine_passes,
+              ") unrolls the refinement in training, so 'inference.refine_iterations' must be the "
+              "same, got ",
+              c.inference.refine_iterations, "; set both");
 }
 
 }  // namespace gears

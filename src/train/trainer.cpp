@@ -236,15 +236,30 @@ EpochRecord Trainer::train_epoch(int epoch) {
       noise.select(2, 0).zero_();  // the wrist is an input
       refine_input = refine_input + noise;
     }
+    GearsLoss loss;
     if (m_config.displacement.enabled) {
-      const LocalSensing sensing =
-          sense_locally(refine_input, batch.pointers(), m_rest_skeleton, m_config);
-      rec.local_sensing_seconds += seconds_since(t_sense);
-      out.refined = m_model->refine_forward(sensing, refine_input);
+      // train.refine_passes > 1: each pass refines the previous one's joints (detached: IK
+      // and sensing are not differentiable); L_disp is the mean over the passes.
+      const int passes = m_config.train.refine_passes;
+      torch::Tensor input = refine_input, disp_sum, total_sum;
+      for (int p = 0; p < passes; ++p) {
+        const auto t_pass = Clock::now();
+        const LocalSensing sensing =
+            sense_locally(input, batch.pointers(), m_rest_skeleton, m_config);
+        rec.local_sensing_seconds += seconds_since(p == 0 ? t_sense : t_pass);
+        out.refined = m_model->refine_forward(sensing, input);
+        const GearsLoss l = m_model->loss(out, batch.gt, batch.gt_mean_hand);
+        disp_sum = p == 0 ? l.disp : disp_sum + l.disp;
+        total_sum = p == 0 ? l.total : total_sum + l.total;
+        loss.init = l.init;
+        input = out.refined.detach();
+      }
+      loss.disp = disp_sum / passes;
+      loss.total = total_sum / passes;
     } else {
       out.refined = refine_input;  // JointInitNet alone (a fold model): nothing to sense for
+      loss = m_model->loss(out, batch.gt, batch.gt_mean_hand);
     }
-    const GearsLoss loss = m_model->loss(out, batch.gt, batch.gt_mean_hand);
     m_optimizer->zero_grad();
     loss.total.backward();
     m_dist->average_gradients(m_model->parameters());

@@ -127,6 +127,7 @@ TEST(ModelConfig, EveryKeySurvivesTheJsonRoundTrip) {
   c.train.init_noise = 0.004;
   c.train.init_bend = 0.15;
   c.train.disp_loss = "distance";
+  c.train.refine_passes = 2;
   c.train.seed = 42;
   c.data.use_synthetic = false;
   c.inference.refine_iterations = 2;
@@ -183,6 +184,12 @@ TEST(ModelConfig, UnknownKeyAndBadValuesAreErrors) {
   EXPECT_NE(e7.find("sensors.rays.directions"), std::string::npos) << e7;
   const std::string e8 = error_of(json::parse(R"({"sensors":{"rays":{"max_distance":0}}})"));
   EXPECT_NE(e8.find("sensors.rays.max_distance"), std::string::npos) << e8;
+  const std::string e9 = error_of(json::parse(R"({"train":{"refine_passes":2}})"));
+  EXPECT_NE(e9.find("train.refine_passes"), std::string::npos) << e9;
+  EXPECT_NE(e9.find("inference.refine_iterations"), std::string::npos) << e9;
+  EXPECT_EQ(
+      error_of(json::parse(R"({"train":{"refine_passes":2},"inference":{"refine_iterations":2}})")),
+      "");
   const std::string e4 = error_of(json::parse(R"({"device":"tpu"})"));
   EXPECT_NE(e4.find("device"), std::string::npos) << e4;
   EXPECT_THROW(load_model_config("/nonexistent/config.json"), Error);

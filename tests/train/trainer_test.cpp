@@ -213,3 +213,35 @@ TEST(Trainer, DisplacementLearnsFromHeldOutInitialJoints) {
                Error);
   for (const std::string& p : {plain_run, stacked_run, bad.run_dir, path}) fs::remove_all(p);
 }
+
+// train.refine_passes 2: the displacement stage unrolled twice, each pass on the previous
+// one's joints. The JointInitNet trains exactly as with one pass (L_init is the same in every
+// pass), the refined joints learn, and validation refines twice, as inference does.
+TEST(Trainer, UnrolledRefinementPassesLeaveTheJointInitNetAndLearn) {
+  const Points rest = test::open_hand_rest();
+  auto train = [&](const std::string& run, int passes) {
+    ModelConfig c = test::tiny_train_config();
+    c.train.refine_passes = passes;
+    c.inference.refine_iterations = passes;
+    TrainOptions o;
+    o.run_dir = run;
+    o.epochs = 12;
+    o.threads = 1;
+    Trainer t(c, test::tiny_set(c, rest, 4), test::tiny_set(c, rest, 1), test::to_tensor(rest), o);
+    return t.run();
+  };
+  const std::string one_run = test::temp_run("one_pass"), two_run = test::temp_run("two_passes");
+  const std::vector<EpochRecord> one = train(one_run, 1), two = train(two_run, 2);
+  ASSERT_EQ(two.size(), one.size());
+  bool refined_differs = false;
+  for (size_t e = 0; e < one.size(); ++e) {
+    EXPECT_NEAR(two[e].train_init_mpjpe, one[e].train_init_mpjpe, 1e-7) << "epoch " << e;
+    EXPECT_NEAR(two[e].val_init_mpjpe, one[e].val_init_mpjpe, 1e-7) << "epoch " << e;
+    refined_differs = refined_differs || std::abs(two[e].train_mpjpe - one[e].train_mpjpe) > 1e-6;
+  }
+  EXPECT_TRUE(refined_differs) << "the second pass changed nothing";
+  EXPECT_LT(two.back().train_mpjpe, two.front().train_mpjpe / 5)
+      << 1e3 * two.front().train_mpjpe << " mm → " << 1e3 * two.back().train_mpjpe << " mm";
+  EXPECT_LT(two.back().val_mpjpe, two.front().val_mpjpe);
+  for (const std::string& p : {one_run, two_run}) fs::remove_all(p);
+}

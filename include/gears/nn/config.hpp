@@ -72,6 +72,11 @@ struct TrainConfig {
   /// only: each window draws σ uniformly in [0, init_bend], then one bend per joint from
   /// N(0, σ²) per axis, the same in all its frames. 0: the paper's training.
   double init_bend = 0.0;
+  /// Passes of the displacement stage unrolled in training (not in the paper): pass k refines
+  /// pass k−1's joints (detached; IK and sensing run again on them) and L_disp is the mean over
+  /// the passes. Must equal inference.refine_iterations, so the model refines at inference as
+  /// often as it learnt to. 1: the paper's training.
+  int refine_passes = 1;
   std::uint64_t seed = 0;
 };
 
