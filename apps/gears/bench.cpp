@@ -1,7 +1,7 @@
 /// @file
-/// @brief `gears bench`: how fast synthesis runs on this machine. Every case synthesizes the
-/// benchmark scene (synth/bench_scene.hpp) and is reported as a ratio against the baseline,
-/// the shipped model with the paper's fit, measured in the same command.
+/// @brief `gears bench [TASK]`: how fast synthesis runs on this machine. Every case synthesizes
+/// the benchmark scene (synth/bench_scene.hpp) or the user's task and is reported as a ratio
+/// against the baseline, the shipped model with the paper's fit, measured in the same command.
 #include <ATen/Parallel.h>
 #include <sys/resource.h>
 
@@ -28,7 +28,7 @@ namespace gears::cli {
 namespace {
 
 struct BenchArgs {
-  std::string model, hand, json;
+  std::string task, mesh, model, hand, json;
   std::vector<std::string> cases{"synthesis", "penetration", "paper-size", "streaming"};
   int frames = 120, repeat = 3, threads = 0;
 };
@@ -65,18 +65,18 @@ double scene_seconds(const SynthesisTimings& t) {
   return t.total - t.sensors - t.networks - t.ik_and_local - t.fitting;
 }
 
-SynthesisTimings run_synthesis(const Sequence& task, Checkpoint& model, const HandModel& hand,
-                               const SynthesisOptions& options) {
+SynthesisTimings run_synthesis(const Sequence& task, const TriangleMesh& mesh, Checkpoint& model,
+                               const HandModel& hand, const SynthesisOptions& options) {
   SynthesisTimings t;
-  synthesize(task, bench_mug(), model, hand, options, &t);
+  synthesize(task, mesh, model, hand, options, &t);
   return t;
 }
 
 /// Streaming: the clip pushed frame by frame; `total` is the wall time of all pushes and finish.
-SynthesisTimings run_streaming(const Sequence& task, Checkpoint& model, const HandModel& hand,
-                               int& latency) {
+SynthesisTimings run_streaming(const Sequence& task, const TriangleMesh& mesh, Checkpoint& model,
+                               const HandModel& hand, int& latency) {
   const auto t0 = std::chrono::steady_clock::now();
-  StreamingSynthesizer s(bench_mug(), model, hand, "right", task.fps);
+  StreamingSynthesizer s(mesh, model, hand, task.side, task.fps);
   const Trajectory wrist = task.wrist_trajectory(), object = task.object_trajectory();
   for (int t = 0; t < task.num_frames(); ++t) s.push(wrist.poses[t], object.poses[t]);
   s.finish();
@@ -163,24 +163,29 @@ void run(const BenchArgs& a) {
   Checkpoint model = load_checkpoint(model_file);
   Checkpoint paper_size;
   const HandModel hand = load_hand_or_default(a.hand, "right");
-  const Sequence task = mug_reach_and_carry(a.frames);
+  // The scene: the user's task when given, else the benchmark mug.
+  const Sequence task = a.task.empty() ? mug_reach_and_carry(a.frames) : read_task(a.task);
+  const TriangleMesh mesh = !a.mesh.empty()   ? TriangleMesh::load(a.mesh)
+                            : !a.task.empty() ? task_mesh(task, a.task)
+                                              : bench_mug();
+  const int frames = task.num_frames();
 
   // One untimed run per case first: caches, lazy initialisation and page faults.
   ProgressBar bar(static_cast<int64_t>(results.size()) * (a.repeat + 1), "bench", "runs");
   for (CaseResult& r : results) {
     std::function<SynthesisTimings()> once;
     if (r.name == "streaming") {
-      once = [&] { return run_streaming(task, model, hand, r.latency_frames); };
+      once = [&] { return run_streaming(task, mesh, model, hand, r.latency_frames); };
     } else if (r.name == "paper-size") {
       if (!paper_size.model) {
         paper_size.model = GearsModel(paper_size.config);  // ModelConfig's defaults: the paper's
         paper_size.model->eval();
       }
-      once = [&] { return run_synthesis(task, paper_size, hand, {}); };
+      once = [&] { return run_synthesis(task, mesh, paper_size, hand, {}); };
     } else {
       SynthesisOptions o;
       if (r.name == "penetration") o.fitting.w_penetration = 1.0f;
-      once = [&, o] { return run_synthesis(task, model, hand, o); };
+      once = [&, o] { return run_synthesis(task, mesh, model, hand, o); };
     }
     for (int i = 0; i <= a.repeat; ++i) {
       const SynthesisTimings t = once();
@@ -194,19 +199,23 @@ void run(const BenchArgs& a) {
   for (const CaseResult& r : results)
     if (r.name == "synthesis") baseline = median(field(r, &SynthesisTimings::total));
   nlohmann::json report = {{"model", model_file},
-                           {"frames", a.frames},
+                           {"task", a.task.empty() ? "the benchmark mug" : a.task},
+                           {"frames", frames},
                            {"fps", task.fps},
                            {"repeat", a.repeat},
                            {"torch_threads", at::get_num_threads()},
                            {"cases", nlohmann::json::array()}};
   for (const CaseResult& r : results)
-    report["cases"].push_back(case_json(r, baseline, a.frames, task.fps));
+    report["cases"].push_back(case_json(r, baseline, frames, task.fps));
   report["peak_rss_mb"] = peak_rss_mb();
 
+  const std::string scene =
+      a.task.empty() ? "a 10 cm mug reached for, lifted and turned" : "the task " + a.task;
   std::printf(
-      "gears bench: %d frames (%.1f s at %.0f fps) of a 10 cm mug reached for, lifted "
-      "and turned; median of %d runs after one warm-up; %d LibTorch threads; model %s\n\n",
-      a.frames, a.frames / task.fps, task.fps, a.repeat, at::get_num_threads(), model_file.c_str());
+      "gears bench: %d frames (%.1f s at %.0f fps) of %s; median of %d runs after one "
+      "warm-up; %d LibTorch threads; model %s\n\n",
+      frames, frames / task.fps, task.fps, scene.c_str(), a.repeat, at::get_num_threads(),
+      model_file.c_str());
   print_table(report);
   if (baseline <= 0)
     std::printf("\n(no 'synthesis' case ran, so there is no baseline: vs baseline reads 0)\n");
@@ -222,6 +231,11 @@ void add_bench_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "bench", "Time synthesis on this machine (stages, penetration term, streaming), as ratios");
   static BenchArgs a;
+  auto* task = cmd->add_option("TASK", a.task,
+                               "Time this task (sequence .npz or .json, as for synthesize) instead "
+                               "of the benchmark mug");
+  cmd->add_option("--mesh", a.mesh, "The task's object mesh (default: the task's obj_mesh)")
+      ->needs(task);
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
   cmd->add_option("--cases", a.cases,
@@ -229,8 +243,9 @@ void add_bench_command(CLI::App& app) {
                   "paper-size, streaming)")
       ->delimiter(',')
       ->capture_default_str();
-  cmd->add_option("--frames", a.frames, "Frames of the scene (at 30 fps)")
+  cmd->add_option("--frames", a.frames, "Frames of the benchmark mug scene (at 30 fps)")
       ->check(CLI::Range(2, 100000))
+      ->excludes(task)
       ->capture_default_str();
   cmd->add_option("--repeat", a.repeat, "Timed runs per case (after one warm-up run)")
       ->check(CLI::Range(1, 1000))

@@ -14,6 +14,8 @@
 #include "gears/core/error.hpp"
 #include "gears/geometry/mesh_query.hpp"
 #include "gears/io/json.hpp"
+#include "gears/io/mesh_io.hpp"
+#include "gears/io/sequence_io.hpp"
 
 using namespace gears;
 
@@ -113,6 +115,26 @@ TEST_F(BenchCli, ReportsEveryCaseAgainstTheBaselineOfTheSameRun) {
     EXPECT_LE(stages, 1.5 * total) << name;
   }
   EXPECT_DOUBLE_EQ(report["cases"][0]["vs_baseline"].get<double>(), 1.0);
+}
+
+// A task of the user's own (here the benchmark scene written out, left-handed) is timed
+// instead of the mug scene: its frame count, its side for streaming.
+TEST_F(BenchCli, TimesTheUsersOwnTask) {
+  Sequence task = mug_reach_and_carry(24);
+  task.side = "left";
+  task.obj_mesh = "mug.obj";
+  write_mesh((m_dir / "mug.obj").string(), bench_mug().vertices, bench_mug().faces);
+  write_sequence((m_dir / "task.npz").string(), task);
+  const std::string json = (m_dir / "task.json").string();
+  const CliRun r = gears("-q bench '" + (m_dir / "task.npz").string() +
+                         "' --repeat 1 --cases synthesis,streaming --json '" + json + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json report = load_json(json);
+  EXPECT_EQ(report["frames"].get<int>(), 24);
+  EXPECT_NE(r.out.find("task.npz"), std::string::npos) << r.out;
+  EXPECT_GT(report["cases"][1]["latency_frames"].get<int>(), 0);
+  // --frames belongs to the mug scene only.
+  EXPECT_NE(gears("bench '" + (m_dir / "task.npz").string() + "' --frames 30").code, 0);
 }
 
 TEST_F(BenchCli, AnUnknownCaseIsNamedWithTheKnownOnes) {
