@@ -213,7 +213,7 @@ void run(const BenchArgs& a) {
       a.task.empty() ? "a 10 cm mug reached for, lifted and turned" : "the task " + a.task;
   std::printf(
       "gears bench: %d frames (%.1f s at %.0f fps) of %s; median of %d runs after one "
-      "warm-up; %d LibTorch threads; model %s\n\n",
+      "warm-up; LibTorch threads: %d; model %s\n\n",
       frames, frames / task.fps, task.fps, scene.c_str(), a.repeat, at::get_num_threads(),
       model_file.c_str());
   print_table(report);
