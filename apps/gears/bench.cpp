@@ -46,9 +46,11 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-std::vector<double> field(const CaseResult& r, double SynthesisTimings::*member) {
+/// One figure of every run of a case: a member (&SynthesisTimings::fitting) or a function.
+template <class Figure>
+std::vector<double> per_run(const CaseResult& r, Figure figure) {
   std::vector<double> v;
-  for (const SynthesisTimings& t : r.runs) v.push_back(t.*member);
+  for (const SynthesisTimings& t : r.runs) v.push_back(std::invoke(figure, t));
   return v;
 }
 
@@ -104,7 +106,7 @@ std::string describe(const std::string& name) {
 }
 
 nlohmann::json case_json(const CaseResult& r, double baseline, int frames, double fps) {
-  const std::vector<double> totals = field(r, &SynthesisTimings::total);
+  const std::vector<double> totals = per_run(r, &SynthesisTimings::total);
   const double total = median(totals);
   nlohmann::json j = {{"case", r.name},
                       {"description", r.description},
@@ -118,13 +120,11 @@ nlohmann::json case_json(const CaseResult& r, double baseline, int frames, doubl
     j["frame_budget_fraction"] = total / frames * fps;
     j["latency_frames"] = r.latency_frames;
   } else {
-    std::vector<double> scene;
-    for (const SynthesisTimings& t : r.runs) scene.push_back(scene_seconds(t));
-    j["sensors_ms"] = 1e3 * median(field(r, &SynthesisTimings::sensors));
-    j["networks_ms"] = 1e3 * median(field(r, &SynthesisTimings::networks));
-    j["ik_and_local_ms"] = 1e3 * median(field(r, &SynthesisTimings::ik_and_local));
-    j["fitting_ms"] = 1e3 * median(field(r, &SynthesisTimings::fitting));
-    j["scene_ms"] = 1e3 * median(scene);
+    j["sensors_ms"] = 1e3 * median(per_run(r, &SynthesisTimings::sensors));
+    j["networks_ms"] = 1e3 * median(per_run(r, &SynthesisTimings::networks));
+    j["ik_and_local_ms"] = 1e3 * median(per_run(r, &SynthesisTimings::ik_and_local));
+    j["fitting_ms"] = 1e3 * median(per_run(r, &SynthesisTimings::fitting));
+    j["scene_ms"] = 1e3 * median(per_run(r, scene_seconds));
   }
   return j;
 }
@@ -153,8 +153,6 @@ void print_table(const nlohmann::json& report) {
 }
 
 void run(const BenchArgs& a) {
-  GEARS_CHECK(a.repeat >= 1, "bench: --repeat must be at least 1, got ", a.repeat);
-  GEARS_CHECK(a.frames >= 2, "bench: --frames must be at least 2, got ", a.frames);
   std::vector<CaseResult> results;
   for (const std::string& c : a.cases) results.push_back({c, describe(c), {}, -1});
   if (a.threads > 0) at::set_num_threads(a.threads);
@@ -197,7 +195,7 @@ void run(const BenchArgs& a) {
 
   double baseline = 0;
   for (const CaseResult& r : results)
-    if (r.name == "synthesis") baseline = median(field(r, &SynthesisTimings::total));
+    if (r.name == "synthesis") baseline = median(per_run(r, &SynthesisTimings::total));
   nlohmann::json report = {{"model", model_file},
                            {"task", a.task.empty() ? "the benchmark mug" : a.task},
                            {"frames", frames},
