@@ -1,56 +1,25 @@
 /// @file
 /// @brief `gears info` end to end: summaries of files the test writes, and exit codes.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 
+#include "io/io_test_util.hpp"
+
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using gears::test::CliRun;
 
 class InfoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    m_dir =
-        std::filesystem::temp_directory_path() / ("gears_e2e_info_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(m_dir);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    std::filesystem::remove_all(m_dir, ec);
-  }
-  std::string file(const std::string& name) const { return (m_dir / name).string(); }
+  std::string file(const std::string& name) const { return m_dir.file(name); }
   void write(const std::string& name, const std::string& bytes) const {
-    std::ofstream(file(name), std::ios::binary) << bytes;
+    gears::test::write_text(file(name), bytes);
   }
-  static std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  CliRun gears(const std::string& args) const {
-    const std::string out = file("stdout.txt"), err = file("stderr.txt");
-    const std::string cmd =
-        std::string("'") + GEARS_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-    const int status = std::system(cmd.c_str());
-    CliRun r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  CliRun gears(const std::string& args) const { return gears::test::run_gears_cli(m_dir, args); }
 
-  std::filesystem::path m_dir;
+  gears::test::ScratchDir m_dir;
 };
 
 // A cube of side 2h as an OBJ with quads.

@@ -1,14 +1,17 @@
 /// @file
-/// @brief Shared helpers of the io tests: a per-test scratch folder and running numpy.
+/// @brief Shared test helpers: a per-test scratch folder, running numpy, and running the gears
+/// CLI with its output captured.
 #pragma once
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 
 #include "gears/core/error.hpp"
@@ -56,6 +59,28 @@ inline void write_text(const std::string& path, const std::string& text) {
 inline bool have_numpy() {
   static const bool ok = std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0;
   return ok;
+}
+
+/// A file's bytes ("" when it cannot be read).
+inline std::string read_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// What one run of the gears CLI printed and returned.
+struct CliRun {
+  int code = -1;  ///< exit code; −1 when it did not exit normally
+  std::string out, err;
+};
+
+/// Runs `gears ARGS` (the built CLI, GEARS_CLI) with stdout and stderr captured in `dir`.
+inline CliRun run_gears_cli(const ScratchDir& dir, const std::string& args) {
+  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
+  const int status = std::system(
+      (std::string("'") + GEARS_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'").c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(out), read_text(err)};
 }
 
 /// Runs a Python script (numpy imported as np) with /usr/bin/python3; returns its exit status.

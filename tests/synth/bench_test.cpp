@@ -4,18 +4,13 @@
 #include "gears/synth/bench_scene.hpp"
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "gears/core/error.hpp"
 #include "gears/geometry/mesh_query.hpp"
 #include "gears/io/json.hpp"
 #include "gears/io/mesh_io.hpp"
 #include "gears/io/sequence_io.hpp"
+#include "io/io_test_util.hpp"
 
 using namespace gears;
 
@@ -44,41 +39,16 @@ TEST(BenchScene, TheHandComesDownOntoTheMugThenCarriesIt) {
   EXPECT_THROW(mug_reach_and_carry(1), Error);
 }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 class BenchCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    m_dir = std::filesystem::temp_directory_path() / ("gears_bench_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(m_dir);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    std::filesystem::remove_all(m_dir, ec);
-  }
-  CliRun gears(const std::string& args) const {
-    const std::string cmd = std::string("'") + GEARS_CLI + "' " + args + " >'" +
-                            (m_dir / "out").string() + "' 2>'" + (m_dir / "err").string() + "'";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(m_dir / "out"),
-            slurp(m_dir / "err")};
-  }
-  std::filesystem::path m_dir;
+  test::CliRun gears(const std::string& args) const { return test::run_gears_cli(m_dir, args); }
+  std::string file(const std::string& name) const { return m_dir.file(name); }
+  test::ScratchDir m_dir;
 };
 
 TEST_F(BenchCli, ReportsEveryCaseAgainstTheBaselineOfTheSameRun) {
-  const std::string json = (m_dir / "bench.json").string();
-  const CliRun r = gears(
+  const std::string json = file("bench.json");
+  const test::CliRun r = gears(
       "-q bench --frames 30 --repeat 2 --cases synthesis,streaming,paper-size "
       "--json '" +
       json + "'");
@@ -123,22 +93,22 @@ TEST_F(BenchCli, TimesTheUsersOwnTask) {
   Sequence task = mug_reach_and_carry(24);
   task.side = "left";
   task.obj_mesh = "mug.obj";
-  write_mesh((m_dir / "mug.obj").string(), bench_mug().vertices, bench_mug().faces);
-  write_sequence((m_dir / "task.npz").string(), task);
-  const std::string json = (m_dir / "task.json").string();
-  const CliRun r = gears("-q bench '" + (m_dir / "task.npz").string() +
-                         "' --repeat 1 --cases synthesis,streaming --json '" + json + "'");
+  write_mesh(file("mug.obj"), bench_mug().vertices, bench_mug().faces);
+  write_sequence(file("task.npz"), task);
+  const std::string json = file("task.json");
+  const test::CliRun r = gears("-q bench '" + file("task.npz") +
+                               "' --repeat 1 --cases synthesis,streaming --json '" + json + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json report = load_json(json);
   EXPECT_EQ(report["frames"].get<int>(), 24);
   EXPECT_NE(r.out.find("task.npz"), std::string::npos) << r.out;
   EXPECT_GT(report["cases"][1]["latency_frames"].get<int>(), 0);
   // --frames belongs to the mug scene only.
-  EXPECT_NE(gears("bench '" + (m_dir / "task.npz").string() + "' --frames 30").code, 0);
+  EXPECT_NE(gears("bench '" + file("task.npz") + "' --frames 30").code, 0);
 }
 
 TEST_F(BenchCli, AnUnknownCaseIsNamedWithTheKnownOnes) {
-  const CliRun r = gears("bench --cases synthesis,warp-speed");
+  const test::CliRun r = gears("bench --cases synthesis,warp-speed");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown case 'warp-speed'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("streaming"), std::string::npos) << r.err;
