@@ -6,13 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "io/io_test_util.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,19 +19,6 @@ namespace gears {
 namespace {
 
 const std::string kPython = "/usr/bin/python3";
-
-int run(const std::string& cmd, const fs::path& log) {
-  return std::system(
-             ("OMP_WAIT_POLICY=PASSIVE " + cmd + " > '" + log.string() + "' 2>&1").c_str()) >>
-         8;
-}
-
-std::string text(const fs::path& p) {
-  std::ifstream f(p);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 /// The floor (mm) the tool prints on its first line.
 double floor_of(const std::string& out) {
@@ -43,33 +29,30 @@ double floor_of(const std::string& out) {
 
 TEST(AnalysisTools, ReachFloorIsZeroWithoutStartNoiseAndPositiveWithIt) {
   if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
-  if (std::system((kPython + " -c 'import numpy' > /dev/null 2>&1").c_str()) != 0)
-    GTEST_SKIP() << "no numpy for " << kPython;
-  const fs::path dir = fs::path(GEARS_BINARY_DIR) / "tmp_data_tests" / "analysis_tools";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string cli = std::string("'") + GEARS_CLI + "' -q ";
-  const fs::path grasps = dir / "ball.npz", log = dir / "log.txt";
-  ASSERT_EQ(run(cli + "grasp --kind sphere --size 0.07 --count 2 --batch 8 --max-batches 2 -o '" +
-                    grasps.string() + "'",
-                log),
-            0)
-      << text(log);
+  GEARS_REQUIRE_NUMPY();
+  const test::ScratchDir scratch;
+  const fs::path& dir = scratch.path();
+  const fs::path grasps = dir / "ball.npz";
+  const test::CliRun made = test::run_gears_cli(
+      scratch, "-q grasp --kind sphere --size 0.07 --count 2 --batch 8 --max-batches 2 -o '" +
+                   grasps.string() + "'");
+  ASSERT_EQ(made.code, 0) << made.err;
   const std::string tool = kPython + " '" + GEARS_SOURCE_DIR +
                            "/tools/analysis/reach_floor.py' --gears '" + GEARS_CLI + "' ";
   double floors[2] = {-1, -1};
   const char* noise[2] = {"0", "0.1"};
   for (int i = 0; i < 2; ++i) {
     const fs::path data = dir / ("data" + std::to_string(i));
-    ASSERT_EQ(
-        run(cli + "make-data -o '" + data.string() + "' --static-grasps '" + grasps.string() +
-                "' --no-left --carry-frames 3 --frames 12 --pose-noise " + noise[i] + " --seed 3",
-            log),
-        0)
-        << text(log);
-    ASSERT_EQ(run(tool + "'" + data.string() + "' --split train", log), 0) << text(log);
-    floors[i] = floor_of(text(log));
-    ASSERT_GE(floors[i], 0.0) << text(log);
+    const test::CliRun data_made = test::run_gears_cli(
+        scratch, "-q make-data -o '" + data.string() + "' --static-grasps '" + grasps.string() +
+                     "' --no-left --carry-frames 3 --frames 12 --pose-noise " + noise[i] +
+                     " --seed 3");
+    ASSERT_EQ(data_made.code, 0) << data_made.err;
+    const test::CliRun floor =
+        test::run_captured(scratch, tool + "'" + data.string() + "' --split train");
+    ASSERT_EQ(floor.code, 0) << floor.out << floor.err;
+    floors[i] = floor_of(floor.out);
+    ASSERT_GE(floors[i], 0.0) << floor.out;
   }
   EXPECT_LT(floors[0], 0.01);  // float round-off of the quaternion slerp only
   EXPECT_GT(floors[1], 0.5);   // σ = 0.1 rad moves the fingertips by millimetres
@@ -79,8 +62,9 @@ TEST(AnalysisTools, ReachFloorIsZeroWithoutStartNoiseAndPositiveWithIt) {
                                  "/tools/analysis/error_directions.py' --gears '" + GEARS_CLI +
                                  "' --split train --from-frame 0 --cache '" +
                                  (dir / "cache").string() + "' '" + (dir / "data1").string() + "'";
-  ASSERT_EQ(run(split_tool, log), 0) << text(log);
-  const std::string out = text(log);
+  const test::CliRun split = test::run_captured(scratch, split_tool);
+  ASSERT_EQ(split.code, 0) << split.out << split.err;
+  const std::string& out = split.out;
   for (const std::string method : {"JointInitNet alone", "gears"}) {
     // "| method | MPJPE | ratio | normal removed | ratio |", then "| method | joints | error |
     // along | across |".

@@ -5,10 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "data/sequence_test_util.hpp"
 #include "gears/data/make_data.hpp"
@@ -16,6 +13,7 @@
 #include "gears/eval/baselines.hpp"
 #include "gears/eval/report.hpp"
 #include "gears/nn/checkpoint.hpp"
+#include "io/io_test_util.hpp"
 #include "nn/reference.hpp"
 
 namespace fs = std::filesystem;
@@ -112,21 +110,12 @@ CliInputs cli_inputs(const std::string& tag) {
   return in;
 }
 
+/// Runs `gears ARGS`; `output` gets what it printed (stdout, then stderr).
 int run_cli(const std::string& args, std::string* output = nullptr) {
-  // One log per test: CTest runs this file's tests in parallel processes.
-  const std::string log =
-      (work_dir() /
-       (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".log"))
-          .string();
-  const std::string cmd = std::string(GEARS_CLI) + " " + args + " > " + log + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (output) {
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *output = ss.str();
-  }
-  return WEXITSTATUS(rc);
+  const test::ScratchDir logs;
+  const test::CliRun run = test::run_gears_cli(logs, args);
+  if (output) *output = run.out + run.err;
+  return run.code;
 }
 
 }  // namespace
@@ -170,10 +159,7 @@ TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
   for (const char* f : {"report.md", "report.csv", "report.json"})
     ASSERT_TRUE(fs::exists(out / f)) << f;
 
-  std::ifstream in(out / "report.json");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const EvalReport r = parse_report_json(ss.str(), "report.json");
+  const EvalReport r = parse_report_json(test::read_text(out / "report.json"), "report.json");
   const std::vector<std::string> expected = {"ground truth",       "gears",
                                              "JointInitNet alone", "relaxed hand",
                                              "nearest neighbour",  "ablation no_disp_run"};
@@ -199,11 +185,9 @@ TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
   // baseline reproduces the pipeline's own treatment of initial joints.
   EXPECT_NEAR(r.overall[5].mpjpe, r.overall[2].mpjpe, 1e-3);
   EXPECT_NEAR(r.overall[5].penetration_depth, r.overall[2].penetration_depth, 1e-3);
-  std::ifstream md(out / "report.md");
-  std::stringstream mds;
-  mds << md.rdbuf();
-  EXPECT_NE(mds.str().find("w/o displacement"), std::string::npos);
-  EXPECT_NE(mds.str().find("Issue 6 checks"), std::string::npos);
+  const std::string md = test::read_text(out / "report.md");
+  EXPECT_NE(md.find("w/o displacement"), std::string::npos);
+  EXPECT_NE(md.find("Issue 6 checks"), std::string::npos);
 
   // Errors name what is wrong.
   std::string err;
@@ -241,10 +225,7 @@ TEST(EvalCli, PenetrationTermIsTheSameForSynthesisAndJointInitNetAlone) {
   std::string printed;
   const fs::path out = work_dir() / "report_penetration";
   ASSERT_EQ(eval("1", out, &printed), 0) << printed;
-  std::ifstream in(out / "report.json");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const EvalReport r = parse_report_json(ss.str(), "report.json");
+  const EvalReport r = parse_report_json(test::read_text(out / "report.json"), "report.json");
   ASSERT_EQ(r.overall.size(), 5u);  // gears, JointInitNet alone, relaxed, retrieval, ablation
   EXPECT_EQ(r.overall[1].method, "JointInitNet alone");
   EXPECT_NEAR(r.overall[4].mpjpe, r.overall[1].mpjpe, 1e-3);

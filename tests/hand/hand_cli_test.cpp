@@ -2,7 +2,6 @@
 /// @brief `gears hand fit` and `gears hand pose` end to end on the fixture hand.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -10,18 +9,16 @@
 #include "gears/core/joint_metrics.hpp"
 #include "gears/hand/pose_hand.hpp"
 #include "gears/io/npz.hpp"
+#include "io/io_test_util.hpp"
 #include "test_hand.hpp"
 
 namespace gears {
 namespace {
 
-int run(const std::string& args) {
-  const std::string cmd = std::string(GEARS_CLI) + " " + args + " > /dev/null 2>&1";
-  return std::system(cmd.c_str()) >> 8;
-}
-
 TEST(HandCli, FitThenPose) {
   if (!std::filesystem::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const test::ScratchDir dir;
+  const auto run = [&](const std::string& args) { return test::run_gears_cli(dir, args).code; };
   const HandModel m = test::make_test_hand();
   const std::string hand = test::temp_path("cli_hand.npz");
   m.save(hand);

@@ -3,7 +3,6 @@
 /// written from the open hand converts, without those packages, to a file HandModel loads.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +11,7 @@
 
 #include "gears/hand/hand_model.hpp"
 #include "gears/io/npz.hpp"
+#include "io/io_test_util.hpp"
 
 namespace gears {
 namespace {
@@ -40,25 +40,18 @@ int convert(const std::string& pkl, const std::string& out, const std::string& e
 class ManoConvert : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!fs::exists(kPython) ||
-        std::system((kPython + " -c 'import numpy' > /dev/null 2>&1").c_str()) != 0)
-      GTEST_SKIP() << kPython << " with numpy is needed";
-    m_dir = fs::temp_directory_path() / ("gears_mano_convert_" + std::to_string(::getpid()));
-    fs::create_directories(m_dir);
+    GEARS_REQUIRE_NUMPY();
     m_hand = source("assets/hands/open_right.npz");
     ASSERT_TRUE(fs::exists(m_hand));
   }
-  void TearDown() override {
-    if (!m_dir.empty()) fs::remove_all(m_dir);
-  }
-  std::string path(const std::string& name) const { return (m_dir / name).string(); }
+  std::string path(const std::string& name) const { return m_dir.file(name); }
   void write_fake(const std::string& pkl) const {
     const std::string cmd = kPython + " '" + source("tests/hand/fake_mano_pickle.py") + "' '" +
                             m_hand + "' '" + pkl + "'";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   }
 
-  fs::path m_dir;
+  test::ScratchDir m_dir;
   std::string m_hand;
 };
 

@@ -69,18 +69,22 @@ inline std::string read_text(const std::filesystem::path& path) {
   return s.str();
 }
 
-/// What one run of the gears CLI printed and returned.
+/// What one run of a command printed and returned.
 struct CliRun {
   int code = -1;  ///< exit code; −1 when it did not exit normally
   std::string out, err;
 };
 
+/// Runs a shell command with stdout and stderr captured in `dir`.
+inline CliRun run_captured(const ScratchDir& dir, const std::string& command) {
+  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
+  const int status = std::system((command + " >'" + out + "' 2>'" + err + "'").c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(out), read_text(err)};
+}
+
 /// Runs `gears ARGS` (the built CLI, GEARS_CLI) with stdout and stderr captured in `dir`.
 inline CliRun run_gears_cli(const ScratchDir& dir, const std::string& args) {
-  const std::string out = dir.file("stdout.txt"), err = dir.file("stderr.txt");
-  const int status = std::system(
-      (std::string("'") + GEARS_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'").c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(out), read_text(err)};
+  return run_captured(dir, std::string("'") + GEARS_CLI + "' " + args);
 }
 
 /// Runs a Python script (numpy imported as np) with /usr/bin/python3; returns its exit status.
