@@ -67,30 +67,45 @@ TEST(AnalysisTools, ReachFloorIsZeroWithoutStartNoiseAndPositiveWithIt) {
   const std::string& out = split.out;
   for (const std::string method : {"JointInitNet alone", "gears"}) {
     // "| method | MPJPE | ratio | normal removed | ratio |", then "| method | joints | error |
-    // along | across |".
-    std::vector<std::vector<double>> rows;
+    // along | across |", then a "| method | finger | frames | error | sideways | reach | sweep |"
+    // row per finger.
+    std::vector<std::vector<std::string>> rows;
     for (size_t at = out.find("| " + method + " |"); at != std::string::npos;
          at = out.find("| " + method + " |", at + 1)) {
       const size_t begin = at + method.size() + 4;
       std::istringstream line(out.substr(begin, out.find('\n', at) - begin));
-      std::vector<double> v;
+      std::vector<std::string> v;
       std::string cell;
       while (std::getline(line, cell, '|'))
-        if (cell.find_first_not_of(' ') != std::string::npos) v.push_back(std::stod(cell));
+        if (cell.find_first_not_of(' ') != std::string::npos) v.push_back(cell);
       rows.push_back(v);
     }
-    ASSERT_EQ(rows.size(), 2u) << out;
+    ASSERT_EQ(rows.size(), 2u + 5u) << out;
+    const auto number = [&](int row, int col) { return std::stod(rows[row][col]); };
     ASSERT_EQ(rows[0].size(), 4u) << out;
     ASSERT_EQ(rows[1].size(), 4u) << out;
-    EXPECT_GT(rows[0][0], 0) << out;
-    EXPECT_LE(rows[0][2], rows[0][0] + 0.01) << out;  // taking a part out cannot add error
-    const double error = rows[1][1], along = rows[1][2], across = rows[1][3];
-    EXPECT_GT(rows[1][0], 0) << out;  // joints near the surface were found
+    EXPECT_GT(number(0, 0), 0) << out;
+    EXPECT_LE(number(0, 2), number(0, 0) + 0.01) << out;  // taking a part out cannot add error
+    const double error = number(1, 1), along = number(1, 2), across = number(1, 3);
+    EXPECT_GT(number(1, 0), 0) << out;  // joints near the surface were found
     // |e|² = along² + across² per joint: each part at most the whole, the whole at most both.
     EXPECT_LE(std::max(along, across), error + 0.01) << out;
     EXPECT_LE(error, along + across + 0.01) << out;
     EXPECT_GT(along, 0.05 * error) << out;  // neither part is empty on a closing hand
     EXPECT_GT(across, 0.05 * error) << out;
+    // The fingertips on their fingers' axes: three orthogonal parts of each error, so each
+    // at most the whole and the whole at most their sum; the closing fingers bend in every clip.
+    double sideways = 0;
+    for (int f = 2; f < 7; ++f) {
+      ASSERT_EQ(rows[f].size(), 6u) << out;
+      EXPECT_GT(number(f, 1), 0) << rows[f][0] << out;
+      const double tip = number(f, 2), side = number(f, 3), reach = number(f, 4),
+                   sweep = number(f, 5);
+      EXPECT_LE(std::max({side, reach, sweep}), tip + 0.01) << rows[f][0] << out;
+      EXPECT_LE(tip, side + reach + sweep + 0.01) << rows[f][0] << out;
+      sideways += side;
+    }
+    EXPECT_GT(sideways, 0) << out;
   }
 }
 

@@ -6,7 +6,9 @@ every joint near the object in the ground truth, the error vector of JointInitNe
 (`joints_init`) and of gears (`joints`) is split into its component along the surface normal
 at the ground-truth joint's closest surface point (how far off the surface the joint sits) and
 the rest (where on the surface it sits). A joint-local sensor sees the first; the second needs
-the grasp as a whole.
+the grasp as a whole. A second table splits each fingertip's error in its finger's frame (the
+ground truth's plane through knuckle, middle joint and tip): sideways out of that plane (the
+finger's spread), along knuckle → tip (its reach) and along the sweep of its flexion.
 
     /usr/bin/python3 tools/analysis/error_directions.py runs/default/data --clips 144
 
@@ -68,6 +70,25 @@ def nearest(points, samples, chunk=512):
     return idx, dist
 
 
+# Finger chains knuckle, middle joint, tip (gears joint order; DESIGN §3).
+FINGERS = (('index', 1, 2, 17), ('middle', 4, 5, 18), ('pinky', 7, 8, 20), ('ring', 10, 11, 19),
+           ('thumb', 13, 14, 16))
+
+
+def finger_split(e, gt, knuckle, middle, tip):
+    """The tip's error (e: frames by 21 by 3) on the ground-truth finger's axes: |sideways|,
+    |reach|, |sweep| and |e| per frame, for the frames whose finger bends enough to span a plane."""
+    reach = gt[:, tip] - gt[:, knuckle]
+    side = np.cross(gt[:, middle] - gt[:, knuckle], reach)
+    ok = np.linalg.norm(side, axis=-1) > 1e-5
+    side = side[ok] / np.linalg.norm(side[ok], axis=-1, keepdims=True)
+    reach = reach[ok] / np.linalg.norm(reach[ok], axis=-1, keepdims=True)
+    sweep = np.cross(side, reach)
+    e = e[ok, tip]
+    return np.stack([np.abs((e * side).sum(-1)), np.abs((e * reach).sum(-1)),
+                     np.abs((e * sweep).sum(-1)), np.linalg.norm(e, axis=-1)], 1)
+
+
 def split_clips(data, split):
     meta = json.load(open(os.path.join(data, 'dataset.json')))
     test = set(meta['splits'][split])
@@ -117,6 +138,7 @@ def main():
     methods = ('JointInitNet alone', 'gears')
     split = {m: [] for m in methods}  # near joints from --from-frame: |e|, |e.n|, |e - (e.n)n|
     whole = {m: [] for m in methods}  # every joint and frame: |e| and |e| without e.n near
+    tips = {m: {f[0]: [] for f in FINGERS} for m in methods}  # finger_split from --from-frame
     for clip in clips:
         task = np.load(clip)
         predictions = dict(zip(methods, raw_joints(args, clip)))
@@ -145,6 +167,9 @@ def main():
             whole[m].append(np.stack([full.ravel(),
                                       np.where(near, np.linalg.norm(across, axis=-1),
                                                full).ravel()], 1))
+            for name, *chain in FINGERS:
+                tips[m][name].append(finger_split(e[args.from_frame:], gt[args.from_frame:],
+                                                  *chain))
     w = {m: np.concatenate(whole[m]).mean(0) for m in methods}
     base = w['JointInitNet alone'][0]
     print(f'{len(clips)} right-hand {args.split} clips; raw network joints (no fitting); the normal is '
@@ -167,6 +192,17 @@ def main():
         a = np.concatenate(split[m])
         print(f'| {m} | {len(a)} | {1e3 * a[:, 0].mean():.2f} | {1e3 * a[:, 1].mean():.2f} | '
               f'{1e3 * a[:, 2].mean():.2f} |')
+    print()
+    print(f'Fingertips, frames {args.from_frame}+, on the ground-truth finger\'s axes (mean |part|)')
+    print()
+    print('| method | finger | frames | error (mm) | sideways (mm) | reach (mm) | sweep (mm) |')
+    print('|---|---|---:|---:|---:|---:|---:|')
+    for m in methods:
+        for name, *_ in FINGERS:
+            a = np.concatenate(tips[m][name])
+            print(f'| {m} | {name} | {len(a)} | {1e3 * a[:, 3].mean():.2f} | '
+                  f'{1e3 * a[:, 0].mean():.2f} | {1e3 * a[:, 1].mean():.2f} | '
+                  f'{1e3 * a[:, 2].mean():.2f} |')
 
 
 if __name__ == '__main__':
