@@ -64,7 +64,7 @@ void run(const EvalArgs& a) {
   SynthesisOptions so;
   so.write_vertices = true;
   so.seed = a.seed;
-  so.hold_wrist_orientation = !a.fit_wrist_orientation;
+  so.fitting.hold_wrist_orientation = !a.fit_wrist_orientation;
   so.fitting.w_penetration = a.penetration_weight;
   so.fitting.penetration_vertices = a.penetration_vertices;
   auto synth_with = [&](Checkpoint* ck) {
@@ -76,7 +76,6 @@ void run(const EvalArgs& a) {
   };
   ModelMethodOptions mo;
   mo.fitting = so.fitting;
-  mo.hold_wrist_orientation = so.hold_wrist_orientation;
   mo.joint_init = a.baselines;
 
   const std::string model_file = checkpoint_path(a.model.empty() ? shipped_model("eval") : a.model);

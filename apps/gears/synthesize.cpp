@@ -32,7 +32,7 @@ void run(const SynthesizeArgs& a) {
   const HandModel hand = load_hand_or_default(a.hand, "right");
   SynthesisOptions o;
   o.fit = !a.no_fit;
-  o.hold_wrist_orientation = !a.fit_wrist_orientation;
+  o.fitting.hold_wrist_orientation = !a.fit_wrist_orientation;
   o.write_vertices = a.verts;
   o.window = a.window;
   o.overlap = a.overlap;

@@ -41,8 +41,8 @@ HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task) {
 }
 
 HandMotion fit_motion(const HandModel& hand, const MatrixXfR& joints, const Points& wrist_pos,
-                      const FitOptions& fitting) {
-  const FitResult fit = fit_hand_on_wrist(hand, joints, wrist_pos, fitting);
+                      const Points& wrist_orient, const FitOptions& fitting) {
+  const FitResult fit = fit_hand_on_wrist(hand, joints, wrist_pos, wrist_orient, fitting);
   return pose_hand_motion(hand, fit.betas, fit.orient, fit.pose, fit.transl);
 }
 
@@ -62,11 +62,10 @@ MethodGroup model_methods(SynthesizeFn synth, const HandModel& hand, const std::
       // joints_init already has synthesis's out-of-reach frames relaxed, so both rows differ
       // only in the displacement.
       FitOptions fitting = with_known_shape(options.fitting, known_shape(hand, task));
-      if (options.hold_wrist_orientation)
-        fitting = with_fixed_orientation(fitting, task.wrist_orient);
       if (fitting.w_penetration > 0)
         fitting = with_object(fitting, object.penetration_field(), task.object_trajectory().poses);
-      motions.push_back(fit_motion(hand, out.joints_init, task.wrist_pos, fitting));
+      motions.push_back(
+          fit_motion(hand, out.joints_init, task.wrist_pos, task.wrist_orient, fitting));
     }
     return motions;
   };

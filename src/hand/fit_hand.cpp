@@ -479,10 +479,14 @@ FitOptions with_object(FitOptions options, std::shared_ptr<const SdfGrid> sdf,
 }
 
 FitResult fit_hand_on_wrist(const HandModel& model, const MatrixXfR& joints,
-                            const Points& wrist_pos, const FitOptions& options) {
+                            const Points& wrist_pos, const Points& wrist_orient,
+                            const FitOptions& options) {
   GEARS_CHECK(wrist_pos.rows() == joints.rows(), "fit_hand_on_wrist: ", wrist_pos.rows(),
               " wrist positions for ", joints.rows(), " frames of joints");
-  FitOptions held = options;
+  GEARS_CHECK(wrist_orient.rows() == joints.rows(), "fit_hand_on_wrist: ", wrist_orient.rows(),
+              " wrist orientations for ", joints.rows(), " frames of joints");
+  FitOptions held =
+      options.hold_wrist_orientation ? with_fixed_orientation(options, wrist_orient) : options;
   // The penetration term would push the whole hand off its wrist, and the shift below would put
   // it back in: with the term on, the fit itself keeps the wrist on its input.
   if (held.has_penetration_term()) held.fixed_wrist = wrist_pos;

@@ -164,23 +164,17 @@ Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist,
   Eigen::VectorXf betas;
   if (options.fit) {
     const auto t0 = Clock::now();
-    FitOptions fit_options = fitting;
-    if (options.hold_wrist_orientation) {
-      // The wrist's orientation is an input: the hand keeps it (the wrist frame of the scene,
-      // so the right hand's for a mirrored left task).
-      Points orient(T, 3);
-      for (int t = 0; t < T; ++t)
-        orient.row(t) =
-            matrix_to_axis_angle(wrist.poses[first_frame + t].R).cast<float>().transpose();
-      fit_options = with_fixed_orientation(fitting, orient);
-    }
-    Points wrist_pos(T, 3);
-    for (int t = 0; t < T; ++t)
+    // The wrist of the scene (so the right hand's for a mirrored left task).
+    Points wrist_pos(T, 3), wrist_orient(T, 3);
+    for (int t = 0; t < T; ++t) {
       wrist_pos.row(t) = wrist.poses[first_frame + t].t.cast<float>().transpose();
-    fit_options =
-        with_object(fit_options, scene.penetration,
+      wrist_orient.row(t) =
+          matrix_to_axis_angle(wrist.poses[first_frame + t].R).cast<float>().transpose();
+    }
+    const FitOptions fit_options =
+        with_object(fitting, scene.penetration,
                     {object.poses.begin() + first_frame, object.poses.begin() + first_frame + T});
-    const FitResult fit = fit_hand_on_wrist(hand, out.joints, wrist_pos, fit_options);
+    const FitResult fit = fit_hand_on_wrist(hand, out.joints, wrist_pos, wrist_orient, fit_options);
     times.fitting += since(t0);
     out.joints = fit.joints;
     out.hand_betas = fit.betas;

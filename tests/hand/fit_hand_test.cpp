@@ -173,9 +173,11 @@ TEST(FitHand, OnWristPutsTheWristJointOnTheInput) {
   Points wrist(T, 3);
   for (int t = 0; t < T; ++t)
     wrist.row(t) = clean.block<1, 3>(t, 0) + Eigen::RowVector3f(0.003f, -0.002f, 0.001f * t);
-  const FitOptions known = with_known_shape(FitOptions(), betas);
+  FitOptions known = with_known_shape(FitOptions(), betas);
+  known.hold_wrist_orientation = false;  // fitted, as fit_hand does
   const FitResult plain = fit_hand(m, clean, known);
-  const FitResult on = fit_hand_on_wrist(m, clean, wrist, known);
+  const Points no_orient = Points::Zero(T, 3);  // not read: the orientation is fitted
+  const FitResult on = fit_hand_on_wrist(m, clean, wrist, no_orient, known);
   for (int t = 0; t < T; ++t) {
     EXPECT_LT((on.joints.block<1, 3>(t, 0) - wrist.row(t)).norm(), 1e-6f) << "frame " << t;
     const Eigen::RowVector3f shift = wrist.row(t) - plain.joints.block<1, 3>(t, 0);
@@ -186,7 +188,17 @@ TEST(FitHand, OnWristPutsTheWristJointOnTheInput) {
     const Eigen::Map<const Eigen::RowVectorXf> posed(h.joints.data(), 63);
     EXPECT_LT((posed - on.joints.row(t)).cwiseAbs().maxCoeff(), 1e-5f) << "frame " << t;
   }
-  EXPECT_THROW(fit_hand_on_wrist(m, clean, wrist.topRows(T - 1), known), Error);
+  EXPECT_THROW(fit_hand_on_wrist(m, clean, wrist.topRows(T - 1), no_orient, known), Error);
+  EXPECT_THROW(fit_hand_on_wrist(m, clean, wrist, no_orient.topRows(T - 1), known), Error);
+
+  // Held, the hand keeps the given orientation, tilted 0.1 rad off the fitted one.
+  known.hold_wrist_orientation = true;
+  Points orient = plain.orient;
+  orient.col(0).array() += 0.1f;
+  const FitResult held = fit_hand_on_wrist(m, clean, wrist, orient, known);
+  EXPECT_LT((held.orient - orient).cwiseAbs().maxCoeff(), 1e-6f);
+  for (int t = 0; t < T; ++t)
+    EXPECT_LT((held.joints.block<1, 3>(t, 0) - wrist.row(t)).norm(), 1e-6f) << "frame " << t;
 }
 
 TEST(FitHand, HoldsAGivenWrist) {

@@ -101,7 +101,7 @@ TEST(Synthesize, FittingKeepsTheWristOrientationOfALeftHand) {
   const Sequence task = mirrored_left(test::task(12));
   const TriangleMesh sphere = mirror_mesh(icosphere(0.04f, 3));
   const Sequence held = synthesize(task, sphere, ck, right, o);
-  o.hold_wrist_orientation = false;  // the paper's fit (Eq. 13) turns the hand freely
+  o.fitting.hold_wrist_orientation = false;  // the paper's fit (Eq. 13) turns the hand freely
   const Sequence free = synthesize(task, sphere, ck, right, o);
   double free_turn = 0;
   for (int t = 0; t < 12; ++t) {

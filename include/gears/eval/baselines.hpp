@@ -24,10 +24,10 @@ Eigen::VectorXf known_shape(const HandModel& hand, const Sequence& task);
 /// orientation = wrist_orient and the wrist joint on wrist_pos. No network, no object.
 HandMotion relaxed_hand_motion(const HandModel& hand, const Sequence& task);
 
-/// A joints-only prediction made a mesh: fit_hand to the #T by 63 joints, then every frame
-/// shifted so the fitted wrist joint sits on `wrist_pos` (#T by 3), as synthesize does.
+/// A joints-only prediction made a mesh: fit_hand_on_wrist of the #T by 63 joints on the
+/// task's wrist (`wrist_pos`, `wrist_orient`), as synthesize does.
 HandMotion fit_motion(const HandModel& hand, const MatrixXfR& joints, const Points& wrist_pos,
-                      const FitOptions& fitting = {});
+                      const Points& wrist_orient, const FitOptions& fitting = {});
 
 /// Runs synthesis of a task with one checkpoint (bound by the caller, who owns the model) on
 /// the evaluated object (its mesh, and its penetration_field when fitting has that term):
@@ -36,11 +36,10 @@ using SynthesizeFn = std::function<Sequence(const Sequence& task, const EvalObje
 
 /// Settings of the model methods.
 struct ModelMethodOptions {
-  FitOptions fitting;      ///< for JointInitNet alone (synthesize fits the full model itself)
+  /// For JointInitNet alone (synthesize fits the full model itself): set it to the
+  /// synthesis's SynthesisOptions::fitting, so both rows are fitted alike.
+  FitOptions fitting;
   bool joint_init = true;  ///< also the "JointInitNet alone" row
-  /// JointInitNet alone's fit holds the task's wrist orientation; set it as the synthesis
-  /// does (SynthesisOptions::hold_wrist_orientation), so both rows are fitted alike.
-  bool hold_wrist_orientation = true;
 };
 
 /// The full model ("name") and, with options.joint_init, "JointInitNet alone" (paper Table 3,

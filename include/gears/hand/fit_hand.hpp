@@ -56,6 +56,10 @@ struct FitOptions {
   /// in the paper; synthesis passes the task's wrist orientation, which is an input). Empty:
   /// fitted with the rest of θ (Eq. 13).
   Points fixed_orient;
+  /// fit_hand_on_wrist holds the global orientation at the wrist's given orientation (its
+  /// wrist_orient, an input of synthesis) instead of fitting it with θ as Eq. 13 does (not in
+  /// the paper; docs/HAND.md). fit_hand does not read it.
+  bool hold_wrist_orientation = true;
   /// #T by 3: the wrist joint held at these positions (the translation follows from the shape)
   /// instead of fitted. Empty: the translation is fitted. fit_hand_on_wrist sets it when the
   /// penetration term is on.
@@ -105,13 +109,16 @@ struct FitResult {
 /// degenerate joints (naming the frame).
 FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOptions& options = {});
 
-/// fit_hand, then every frame shifted so the fitted wrist joint sits exactly on `wrist_pos`
-/// (#T by 3): the wrist is an input of synthesis, not a prediction, and a translation moves
-/// every joint and vertex alike. The result's transl and joints carry the shift; mpjpe is the
-/// fit's own (before the shift). With the penetration term on, the fit holds the wrist on
-/// `wrist_pos` itself (FitOptions::fixed_wrist), as a shift after it could move the hand back
-/// into the object. Throws gears::Error when the row counts differ.
+/// fit_hand on the given wrist, `wrist_pos` and `wrist_orient` (#T by 3 each, axis-angle): the
+/// wrist is an input of synthesis, not a prediction. With options.hold_wrist_orientation the
+/// hand keeps wrist_orient (with_fixed_orientation); else its orientation is fitted. Every
+/// frame is then shifted so the fitted wrist joint sits exactly on `wrist_pos` (a translation
+/// moves every joint and vertex alike). The result's transl and joints carry the shift; mpjpe
+/// is the fit's own (before the shift). With the penetration term on, the fit holds the wrist
+/// on `wrist_pos` itself (FitOptions::fixed_wrist), as a shift after it could move the hand
+/// back into the object. Throws gears::Error when the row counts differ.
 FitResult fit_hand_on_wrist(const HandModel& model, const MatrixXfR& joints,
-                            const Points& wrist_pos, const FitOptions& options = {});
+                            const Points& wrist_pos, const Points& wrist_orient,
+                            const FitOptions& options = {});
 
 }  // namespace gears

@@ -16,13 +16,12 @@
 namespace gears {
 
 struct SynthesisOptions {
-  int window = 0;    ///< frames per window (0: the model's training window)
-  int overlap = -1;  ///< frames shared by neighbouring windows (−1: half a window)
-  bool fit = true;   ///< fit the hand model to the joints (paper §3.4)
-  /// Fitting holds the hand's global orientation at the task's wrist orientation (an input)
-  /// rather than fitting it with the pose as Eq. 13 does (not in the paper; docs/HAND.md).
-  bool hold_wrist_orientation = true;
+  int window = 0;               ///< frames per window (0: the model's training window)
+  int overlap = -1;             ///< frames shared by neighbouring windows (−1: half a window)
+  bool fit = true;              ///< fit the hand model to the joints (paper §3.4)
   bool write_vertices = false;  ///< also fill Sequence::verts
+  /// The fit on the task's wrist (fit_hand_on_wrist); by default it holds the wrist's
+  /// orientation (FitOptions::hold_wrist_orientation).
   FitOptions fitting;
   /// With fitting.w_penetration > 0: the mesh's penetration_field when the caller has it (eval
   /// keeps one per object); null: synthesis builds it (about 0.5 s for a 20 cm object).
