@@ -2,7 +2,10 @@
 /// @brief Batched LibTorch linear blend skinning, the tensor twin of pose_hand.cpp.
 #include "gears/hand/torch_hand.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
+#include <vector>
 
 #include "gears/core/error.hpp"
 
@@ -193,6 +196,272 @@ class SkinPairs : public torch::autograd::Function<SkinPairs> {
                 "TorchHand: pairs are skinned in float or double");
     fn(float{});
   }
+};
+
+/// The hand's tables that the 21 joints read (HandJoints), the module's buffers.
+struct JointTables {
+  torch::Tensor J_template;     ///< [16, 3] shaped-rest-joint template
+  torch::Tensor J_shapedirs;    ///< [48, S]
+  torch::Tensor tip_template;   ///< [5, 3]
+  torch::Tensor tip_shapedirs;  ///< [15, S]
+  torch::Tensor tip_posedirs;   ///< [15, 135], or empty (zero elements) without pose blend shapes
+  torch::Tensor tip_weights;    ///< [5, 16]
+};
+
+/// Rodrigues' formula (paper Eq. 3's R) of one axis-angle θ, R = I + A K + B K² with K the
+/// cross-product matrix of θ and K² = θθᵀ − |θ|² I; the same branches as batch_rodrigues.
+struct Rodrigues {
+  double th[3], A, B, cA, cB;  ///< cA, cB: ∂A/∂θ = cA θ, ∂B/∂θ = cB θ
+  double K[9], K2[9];
+  explicit Rodrigues(const double* aa) {
+    for (int i = 0; i < 3; ++i) th[i] = aa[i];
+    const double a2 = th[0] * th[0] + th[1] * th[1] + th[2] * th[2];
+    if (a2 < 1e-8) {
+      A = 1.0 - a2 / 6.0, B = 0.5 - a2 / 24.0, cA = -1.0 / 3.0, cB = -1.0 / 12.0;
+    } else {
+      const double a = std::sqrt(a2), s = std::sin(a), c = std::cos(a);
+      A = s / a, B = (1.0 - c) / a2;
+      cA = (a * c - s) / (a2 * a), cB = (a * s - 2.0 * (1.0 - c)) / (a2 * a2);
+    }
+    const double x = th[0], y = th[1], z = th[2];
+    const double k[9] = {0, -z, y, z, 0, -x, -y, x, 0};
+    for (int i = 0; i < 9; ++i) K[i] = k[i];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) K2[3 * r + c] = th[r] * th[c] - (r == c ? a2 : 0.0);
+  }
+  void matrix(double* R) const {
+    for (int i = 0; i < 9; ++i) R[i] = A * K[i] + B * K2[i] + (i % 4 == 0 ? 1.0 : 0.0);
+  }
+  /// ∂L/∂θ from ∂L/∂R (row-major g).
+  void backward(const double* g, double* out) const {
+    double sK = 0, sK2 = 0;
+    for (int i = 0; i < 9; ++i) sK += g[i] * K[i], sK2 += g[i] * K2[i];
+    const double tr = g[0] + g[4] + g[8];
+    const double skew[3] = {g[7] - g[5], g[2] - g[6], g[3] - g[1]};  // ⟨g, ∂K/∂θ_i⟩
+    for (int i = 0; i < 3; ++i) {
+      double sym = -2.0 * th[i] * tr;  // ⟨g, ∂K²/∂θ_i⟩ = (g θ)_i + (gᵀθ)_i − 2 θ_i tr g
+      for (int c = 0; c < 3; ++c) sym += (g[3 * i + c] + g[3 * c + i]) * th[c];
+      out[i] = (cA * sK + cB * sK2) * th[i] + A * skew[i] + B * sym;
+    }
+  }
+};
+
+/// The 21 joints of a batch as one autograd node of plain loops: TorchHandImpl::kinematics
+/// (paper Eq. 4: G_k = G_pa R_k, t_k = t_pa + G_pa (J_k − J_pa)) and the skinning of the 5 tip
+/// vertices, with the backward written out. The fit evaluates the joints of a whole clip about
+/// a hundred times, where the op-by-op graph of small tensors cost most of its time. Inputs
+/// betas [B, S'], theta [B, 16, 3], transl [B, 3], float or double on the CPU; differentiable
+/// (once) in all three. Computed in double.
+class HandJoints : public torch::autograd::Function<HandJoints> {
+ public:
+  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& betas,
+                               const torch::Tensor& theta, const torch::Tensor& transl,
+                               const JointTables& tables) {
+    const auto b = betas.to(torch::kFloat64).contiguous();
+    const auto th = theta.to(torch::kFloat64).contiguous();
+    const auto tr = transl.to(torch::kFloat64).contiguous();
+    ctx->save_for_backward({b, th});
+    ctx->saved_data["J_template"] = tables.J_template;
+    ctx->saved_data["J_shapedirs"] = tables.J_shapedirs;
+    ctx->saved_data["tip_template"] = tables.tip_template;
+    ctx->saved_data["tip_shapedirs"] = tables.tip_shapedirs;
+    ctx->saved_data["tip_posedirs"] = tables.tip_posedirs;
+    ctx->saved_data["tip_weights"] = tables.tip_weights;
+    ctx->saved_data["dtypes"] = std::vector<int64_t>{static_cast<int64_t>(betas.scalar_type()),
+                                                     static_cast<int64_t>(theta.scalar_type()),
+                                                     static_cast<int64_t>(transl.scalar_type())};
+    const Tables t(tables);
+    const int64_t B = th.size(0), S = b.size(1);
+    auto out = torch::empty({B, kNumJoints, 3}, torch::kFloat64);
+    double* po = out.data_ptr<double>();
+    const double* ptr = tr.data_ptr<double>();
+    for (int64_t f = 0; f < B; ++f) {
+      const Frame k(t, b.data_ptr<double>() + f * S, S, th.data_ptr<double>() + f * 48);
+      double* o = po + f * 3 * kNumJoints;
+      for (int j = 0; j < kNumSkinJoints; ++j)
+        for (int c = 0; c < 3; ++c) o[3 * j + c] = k.t[j][c] + ptr[3 * f + c];
+      for (int i = 0; i < kNumFingers; ++i) {
+        double M[12], x[3];
+        k.tip(t, i, M, x);
+        for (int r = 0; r < 3; ++r)
+          o[3 * (kNumSkinJoints + i) + r] = M[4 * r] * x[0] + M[4 * r + 1] * x[1] +
+                                            M[4 * r + 2] * x[2] + M[4 * r + 3] + ptr[3 * f + r];
+      }
+    }
+    return out.to(theta.scalar_type());
+  }
+
+  static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
+                                                 torch::autograd::variable_list grad_out) {
+    const auto saved = ctx->get_saved_variables();
+    const auto& b = saved[0];
+    const auto& th = saved[1];
+    const JointTables tables{
+        ctx->saved_data["J_template"].toTensor(),   ctx->saved_data["J_shapedirs"].toTensor(),
+        ctx->saved_data["tip_template"].toTensor(), ctx->saved_data["tip_shapedirs"].toTensor(),
+        ctx->saved_data["tip_posedirs"].toTensor(), ctx->saved_data["tip_weights"].toTensor()};
+    const auto dtypes = ctx->saved_data["dtypes"].toIntVector();
+    const Tables t(tables);
+    const auto g = grad_out[0].to(torch::kFloat64).contiguous();
+    const int64_t B = th.size(0), S = b.size(1);
+    auto dbetas = torch::zeros({B, S}, torch::kFloat64);
+    auto dtheta = torch::zeros({B, kNumSkinJoints, 3}, torch::kFloat64);
+    auto dtransl = torch::zeros({B, 3}, torch::kFloat64);
+    const double* pg = g.data_ptr<double>();
+    for (int64_t f = 0; f < B; ++f) {
+      const Frame k(t, b.data_ptr<double>() + f * S, S, th.data_ptr<double>() + f * 48);
+      const double* gf = pg + f * 3 * kNumJoints;
+      double* db = dbetas.data_ptr<double>() + f * S;
+      double* dtr = dtransl.data_ptr<double>() + 3 * f;
+      double dG[kNumSkinJoints][9] = {}, dt[kNumSkinJoints][3] = {}, dJ[kNumSkinJoints][3] = {},
+             dR[kNumSkinJoints][9] = {};
+      for (int j = 0; j < kNumJoints; ++j)
+        for (int c = 0; c < 3; ++c) dtr[c] += gf[3 * j + c];
+      for (int j = 0; j < kNumSkinJoints; ++j)
+        for (int c = 0; c < 3; ++c) dt[j][c] += gf[3 * j + c];
+      // Tip i = Σ_j w_ij (G_j (x − J_j) + t_j) + transl, x = v̄ + S β + P (R − I).
+      for (int i = 0; i < kNumFingers; ++i) {
+        const double* gi = gf + 3 * (kNumSkinJoints + i);
+        double M[12], x[3];
+        k.tip(t, i, M, x);
+        for (int j = 0; j < kNumSkinJoints; ++j) {
+          const double w = t.tip_weights[kNumSkinJoints * i + j];
+          if (w == 0) continue;
+          for (int r = 0; r < 3; ++r) {
+            dt[j][r] += w * gi[r];
+            for (int c = 0; c < 3; ++c) {
+              dG[j][3 * r + c] += w * gi[r] * (x[c] - k.J[j][c]);
+              dJ[j][c] -= w * k.G[j][3 * r + c] * gi[r];
+            }
+          }
+        }
+        double gx[3];
+        for (int c = 0; c < 3; ++c) gx[c] = M[c] * gi[0] + M[4 + c] * gi[1] + M[8 + c] * gi[2];
+        for (int c = 0; c < 3; ++c) {
+          for (int64_t s = 0; s < S; ++s) db[s] += gx[c] * t.tip_shapedirs[(3 * i + c) * t.SD + s];
+          if (t.tip_posedirs)
+            for (int q = 0; q < 9 * (kNumSkinJoints - 1); ++q)
+              dR[1 + q / 9][q % 9] += gx[c] * t.tip_posedirs[(3 * i + c) * 135 + q];
+        }
+      }
+      // The chain, children before parents (every parent has the smaller index).
+      for (int j = kNumSkinJoints - 1; j >= 1; --j) {
+        const int p = kJointParents[j];
+        const double* Gp = k.G[p];
+        for (int r = 0; r < 3; ++r) {
+          dt[p][r] += dt[j][r];
+          for (int c = 0; c < 3; ++c) {
+            dG[p][3 * r + c] += dt[j][r] * (k.J[j][c] - k.J[p][c]);
+            const double gJ = Gp[3 * r + c] * dt[j][r];  // (G_pa^T dt)_c, summed over r
+            dJ[j][c] += gJ;
+            dJ[p][c] -= gJ;
+          }
+        }
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) {
+            double a = 0, d = 0;
+            for (int m = 0; m < 3; ++m) {
+              a += dG[j][3 * r + m] * k.R[j][3 * c + m];  // (dG_k R_kᵀ)_rc
+              d += Gp[3 * m + r] * dG[j][3 * m + c];      // (G_paᵀ dG_k)_rc
+            }
+            dG[p][3 * r + c] += a;
+            dR[j][3 * r + c] += d;
+          }
+      }
+      for (int i = 0; i < 9; ++i) dR[0][i] += dG[0][i];
+      for (int c = 0; c < 3; ++c) dJ[0][c] += dt[0][c];
+      for (int j = 0; j < kNumSkinJoints; ++j)
+        for (int c = 0; c < 3; ++c)
+          for (int64_t s = 0; s < S; ++s) db[s] += dJ[j][c] * t.J_shapedirs[(3 * j + c) * t.JD + s];
+      double* dth = dtheta.data_ptr<double>() + f * 48;
+      for (int j = 0; j < kNumSkinJoints; ++j) k.rot[j].backward(dR[j], dth + 3 * j);
+    }
+    const auto as = [&](const torch::Tensor& x, int i) {
+      return x.to(static_cast<torch::ScalarType>(dtypes[i]));
+    };
+    return {as(dbetas, 0), as(dtheta, 1), as(dtransl, 2), torch::Tensor()};
+  }
+
+ private:
+  /// The tables as double arrays.
+  struct Tables {
+    torch::Tensor store[6];
+    const double *J_template, *J_shapedirs, *tip_template, *tip_shapedirs, *tip_posedirs,
+        *tip_weights;
+    int64_t JD, SD;  ///< row lengths of the shape directions
+    explicit Tables(const JointTables& t) {
+      const torch::Tensor* in[6] = {&t.J_template,    &t.J_shapedirs,  &t.tip_template,
+                                    &t.tip_shapedirs, &t.tip_posedirs, &t.tip_weights};
+      const double* out[6];
+      for (int i = 0; i < 6; ++i) {
+        store[i] = in[i]->to(torch::kFloat64).contiguous();
+        out[i] = store[i].numel() ? store[i].data_ptr<double>() : nullptr;
+      }
+      J_template = out[0], J_shapedirs = out[1], tip_template = out[2], tip_shapedirs = out[3];
+      tip_posedirs = out[4], tip_weights = out[5];
+      JD = store[1].size(1), SD = store[3].size(1);
+    }
+  };
+
+  /// One frame's forward kinematics: rest joints J, local rotations R, world rotations G and
+  /// joint positions t (before transl).
+  struct Frame {
+    double J[kNumSkinJoints][3], R[kNumSkinJoints][9], G[kNumSkinJoints][9], t[kNumSkinJoints][3];
+    std::vector<Rodrigues> rot;
+    const double* beta;
+    int64_t S;
+    Frame(const Tables& tb, const double* b, int64_t num_betas, const double* theta)
+        : beta(b), S(num_betas) {
+      for (int j = 0; j < kNumSkinJoints; ++j)
+        for (int c = 0; c < 3; ++c) {
+          J[j][c] = tb.J_template[3 * j + c];
+          for (int64_t s = 0; s < S; ++s) J[j][c] += tb.J_shapedirs[(3 * j + c) * tb.JD + s] * b[s];
+        }
+      rot.reserve(kNumSkinJoints);
+      for (int j = 0; j < kNumSkinJoints; ++j) {
+        rot.emplace_back(theta + 3 * j);
+        rot.back().matrix(R[j]);
+      }
+      std::copy(R[0], R[0] + 9, G[0]);
+      std::copy(J[0], J[0] + 3, t[0]);
+      for (int j = 1; j < kNumSkinJoints; ++j) {
+        const int p = kJointParents[j];
+        for (int r = 0; r < 3; ++r) {
+          t[j][r] = t[p][r];
+          for (int c = 0; c < 3; ++c) {
+            t[j][r] += G[p][3 * r + c] * (J[j][c] - J[p][c]);
+            double s = 0;
+            for (int m = 0; m < 3; ++m) s += G[p][3 * r + m] * R[j][3 * m + c];
+            G[j][3 * r + c] = s;
+          }
+        }
+      }
+    }
+    /// Tip i's blended 3×4 transform M = Σ_j w_ij [G_j | t_j − G_j J_j] and rest position x.
+    void tip(const Tables& tb, int i, double* M, double* x) const {
+      for (int c = 0; c < 3; ++c) {
+        x[c] = tb.tip_template[3 * i + c];
+        for (int64_t s = 0; s < S; ++s) x[c] += tb.tip_shapedirs[(3 * i + c) * tb.SD + s] * beta[s];
+        if (tb.tip_posedirs)
+          for (int q = 0; q < 9 * (kNumSkinJoints - 1); ++q)
+            x[c] += tb.tip_posedirs[(3 * i + c) * 135 + q] *
+                    (R[1 + q / 9][q % 9] - (q % 9 % 4 == 0 ? 1.0 : 0.0));
+      }
+      std::fill(M, M + 12, 0.0);
+      for (int j = 0; j < kNumSkinJoints; ++j) {
+        const double w = tb.tip_weights[kNumSkinJoints * i + j];
+        if (w == 0) continue;
+        for (int r = 0; r < 3; ++r) {
+          double a = t[j][r];
+          for (int c = 0; c < 3; ++c) {
+            M[4 * r + c] += w * G[j][3 * r + c];
+            a -= G[j][3 * r + c] * J[j][c];
+          }
+          M[4 * r + 3] += w * a;
+        }
+      }
+    }
+  };
 };
 
 /// The pose blend-shape feature (R − I) of the 15 local joints, [B, 135].
@@ -401,6 +670,16 @@ TorchHandOutput TorchHandImpl::forward(const torch::Tensor& betas, const torch::
 torch::Tensor TorchHandImpl::joints(const torch::Tensor& betas, const torch::Tensor& theta,
                                     const torch::Tensor& transl) {
   check_inputs(betas, theta, transl);
+  const bool cpu = theta.device().is_cpu() && m_J_template.device().is_cpu();
+  if (cpu && !m_J_template.requires_grad()) {
+    const JointTables tables{m_J_template,
+                             m_J_shapedirs.index({Slice(), Slice(0, betas.size(1))}),
+                             m_tips.v_template,
+                             m_tips.shapedirs.index({Slice(), Slice(0, betas.size(1))}),
+                             m_has_posedirs ? m_tips.posedirs : torch::zeros({0}),
+                             m_tips.weights};
+    return HandJoints::apply(betas, theta, transl, tables);
+  }
   const Kinematics k = kinematics(betas, theta);
   return skeleton_and_tips(world_transforms(k, transl), skin(m_tips, betas, k, transl));
 }

@@ -258,6 +258,45 @@ TEST(TorchHand, JointsAndVerticesAtPairsMatchForward) {
                Error);
 }
 
+TEST(TorchHand, JointsNodeMatchesForwardInValueAndGradient) {
+  // joints() runs as one autograd node with its backward written out; forward() is the
+  // op-by-op graph. Same joints and the same gradients in shape (also with fewer betas than the
+  // hand has), pose (a zero rotation among them: the Taylor branch) and translation, in double
+  // and in float. The test hand has pose blend shapes, so their path is covered too.
+  const HandModel m = test::make_test_hand();
+  for (const auto dtype : {torch::kFloat64, torch::kFloat32}) {
+    for (const int S : {m.num_betas(), 1}) {
+      SCOPED_TRACE(std::string(dtype == torch::kFloat64 ? "double" : "float") + ", " +
+                   std::to_string(S) + " betas");
+      TorchHand th(m);
+      th->to(dtype);
+      const auto opts = torch::TensorOptions().dtype(dtype);
+      torch::manual_seed(3);
+      const auto betas = torch::randn({5, S}, opts).set_requires_grad(true);
+      auto theta = 0.6 * torch::randn({5, 16, 3}, opts);
+      theta.index_put_({2, 4}, 0.0);
+      theta.set_requires_grad(true);
+      const auto transl = (0.1 * torch::randn({5, 3}, opts)).set_requires_grad(true);
+      const auto w = torch::randn({5, 21, 3}, opts);
+      const auto reference = th->forward(betas, theta, transl).joints;
+      const auto joints = th->joints(betas, theta, transl);
+      ASSERT_EQ(joints.scalar_type(), dtype);
+      const double tol = dtype == torch::kFloat64 ? 1e-12 : 2e-6;
+      EXPECT_LT((joints - reference).abs().max().item<double>(), tol);
+      const auto g_ref = torch::autograd::grad({(reference * w).sum()}, {betas, theta, transl});
+      const auto g = torch::autograd::grad({(joints * w).sum()}, {betas, theta, transl});
+      for (int i = 0; i < 3; ++i) {
+        SCOPED_TRACE(i);  // 0 betas, 1 theta, 2 transl
+        ASSERT_EQ(g[i].sizes(), g_ref[i].sizes());
+        EXPECT_GT(g_ref[i].abs().max().item<double>(), 1e-3);
+        EXPECT_LT((g[i] - g_ref[i]).abs().max().item<double>(),
+                  (dtype == torch::kFloat64 ? 1e-10 : 1e-4) *
+                      std::max(1.0, g_ref[i].abs().max().item<double>()));
+      }
+    }
+  }
+}
+
 TEST(TorchHand, GradientsMatchFiniteDifferences) {
   const HandModel m = test::make_test_hand();
   TorchHand th(m);
