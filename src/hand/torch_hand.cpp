@@ -246,17 +246,25 @@ struct Rodrigues {
   }
 };
 
+/// JointTables from TorchHandImpl::joint_buffers, in the order of its fields.
+JointTables tables_of(const std::array<torch::Tensor, 6>& b) {
+  return {b[0], b[1], b[2], b[3], b[4], b[5]};
+}
+
 /// The 21 joints of a batch as one autograd node of plain loops: TorchHandImpl::kinematics
 /// (paper Eq. 4: G_k = G_pa R_k, t_k = t_pa + G_pa (J_k − J_pa)) and the skinning of the 5 tip
 /// vertices, with the backward written out. The fit evaluates the joints of a whole clip about
 /// a hundred times, where the op-by-op graph of small tensors cost most of its time. Inputs
 /// betas [B, S'], theta [B, 16, 3], transl [B, 3], float or double on the CPU; differentiable
-/// (once) in all three. Computed in double.
+/// (once) in all three. Outputs the joints [B, 21, 3] and the rest → posed transforms A
+/// [B, 16, 12] (Kinematics::A, what SkinPairs reads). Computed in double.
 class HandJoints : public torch::autograd::Function<HandJoints> {
  public:
-  static torch::Tensor forward(torch::autograd::AutogradContext* ctx, const torch::Tensor& betas,
-                               const torch::Tensor& theta, const torch::Tensor& transl,
-                               const JointTables& tables) {
+  static torch::autograd::variable_list forward(torch::autograd::AutogradContext* ctx,
+                                                const torch::Tensor& betas,
+                                                const torch::Tensor& theta,
+                                                const torch::Tensor& transl,
+                                                const JointTables& tables) {
     const auto b = betas.to(torch::kFloat64).contiguous();
     const auto th = theta.to(torch::kFloat64).contiguous();
     const auto tr = transl.to(torch::kFloat64).contiguous();
@@ -273,11 +281,14 @@ class HandJoints : public torch::autograd::Function<HandJoints> {
     const Tables t(tables);
     const int64_t B = th.size(0), S = b.size(1);
     auto out = torch::empty({B, kNumJoints, 3}, torch::kFloat64);
+    auto A = torch::empty({B, kNumSkinJoints, 12}, torch::kFloat64);
     double* po = out.data_ptr<double>();
     const double* ptr = tr.data_ptr<double>();
     for (int64_t f = 0; f < B; ++f) {
       const Frame k(t, b.data_ptr<double>() + f * S, S, th.data_ptr<double>() + f * 48);
       double* o = po + f * 3 * kNumJoints;
+      double* a = A.data_ptr<double>() + f * kNumSkinJoints * 12;
+      for (int j = 0; j < kNumSkinJoints; ++j) k.transform(j, a + 12 * j);
       for (int j = 0; j < kNumSkinJoints; ++j)
         for (int c = 0; c < 3; ++c) o[3 * j + c] = k.t[j][c] + ptr[3 * f + c];
       for (int i = 0; i < kNumFingers; ++i) {
@@ -288,7 +299,7 @@ class HandJoints : public torch::autograd::Function<HandJoints> {
                                             M[4 * r + 2] * x[2] + M[4 * r + 3] + ptr[3 * f + r];
       }
     }
-    return out.to(theta.scalar_type());
+    return {out.to(theta.scalar_type()), A.to(theta.scalar_type())};
   }
 
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
@@ -303,6 +314,8 @@ class HandJoints : public torch::autograd::Function<HandJoints> {
     const auto dtypes = ctx->saved_data["dtypes"].toIntVector();
     const Tables t(tables);
     const auto g = grad_out[0].to(torch::kFloat64).contiguous();
+    const auto gA =
+        grad_out[1].defined() ? grad_out[1].to(torch::kFloat64).contiguous() : torch::Tensor();
     const int64_t B = th.size(0), S = b.size(1);
     auto dbetas = torch::zeros({B, S}, torch::kFloat64);
     auto dtheta = torch::zeros({B, kNumSkinJoints, 3}, torch::kFloat64);
@@ -343,6 +356,19 @@ class HandJoints : public torch::autograd::Function<HandJoints> {
             for (int q = 0; q < 9 * (kNumSkinJoints - 1); ++q)
               dR[1 + q / 9][q % 9] += gx[c] * t.tip_posedirs[(3 * i + c) * 135 + q];
         }
+      }
+      // A_j = [G_j | t_j − G_j J_j].
+      if (gA.defined()) {
+        const double* ga = gA.data_ptr<double>() + f * kNumSkinJoints * 12;
+        for (int j = 0; j < kNumSkinJoints; ++j)
+          for (int r = 0; r < 3; ++r) {
+            const double gt = ga[12 * j + 4 * r + 3];
+            dt[j][r] += gt;
+            for (int c = 0; c < 3; ++c) {
+              dG[j][3 * r + c] += ga[12 * j + 4 * r + c] - gt * k.J[j][c];
+              dJ[j][c] -= k.G[j][3 * r + c] * gt;
+            }
+          }
       }
       // The chain, children before parents (every parent has the smaller index).
       for (int j = kNumSkinJoints - 1; j >= 1; --j) {
@@ -434,6 +460,16 @@ class HandJoints : public torch::autograd::Function<HandJoints> {
             for (int m = 0; m < 3; ++m) s += G[p][3 * r + m] * R[j][3 * m + c];
             G[j][3 * r + c] = s;
           }
+        }
+      }
+    }
+    /// Joint j's rest → posed transform [G_j | t_j − G_j J_j], row-major 3×4.
+    void transform(int j, double* a) const {
+      for (int r = 0; r < 3; ++r) {
+        a[4 * r + 3] = t[j][r];
+        for (int c = 0; c < 3; ++c) {
+          a[4 * r + c] = G[j][3 * r + c];
+          a[4 * r + 3] -= G[j][3 * r + c] * J[j][c];
         }
       }
     }
@@ -667,19 +703,21 @@ TorchHandOutput TorchHandImpl::forward(const torch::Tensor& betas, const torch::
   return out;
 }
 
+std::array<torch::Tensor, 6> TorchHandImpl::joint_buffers(int64_t num_betas) const {
+  const auto first = Slice(0, num_betas);
+  return {m_J_template,
+          m_J_shapedirs.index({Slice(), first}),
+          m_tips.v_template,
+          m_tips.shapedirs.index({Slice(), first}),
+          m_has_posedirs ? m_tips.posedirs : torch::zeros({0}),
+          m_tips.weights};
+}
+
 torch::Tensor TorchHandImpl::joints(const torch::Tensor& betas, const torch::Tensor& theta,
                                     const torch::Tensor& transl) {
   check_inputs(betas, theta, transl);
-  const bool cpu = theta.device().is_cpu() && m_J_template.device().is_cpu();
-  if (cpu && !m_J_template.requires_grad()) {
-    const JointTables tables{m_J_template,
-                             m_J_shapedirs.index({Slice(), Slice(0, betas.size(1))}),
-                             m_tips.v_template,
-                             m_tips.shapedirs.index({Slice(), Slice(0, betas.size(1))}),
-                             m_has_posedirs ? m_tips.posedirs : torch::zeros({0}),
-                             m_tips.weights};
-    return HandJoints::apply(betas, theta, transl, tables);
-  }
+  if (theta.device().is_cpu() && m_J_template.device().is_cpu())
+    return HandJoints::apply(betas, theta, transl, tables_of(joint_buffers(betas.size(1))))[0];
   const Kinematics k = kinematics(betas, theta);
   return skeleton_and_tips(world_transforms(k, transl), skin(m_tips, betas, k, transl));
 }
@@ -690,8 +728,9 @@ std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices_at(
   check_inputs(betas, theta, transl);
   const int64_t B = theta.size(0);
   const auto dev = m_all.v_template.device();
-  GEARS_CHECK(dev.is_cpu(), "TorchHand: joints_and_vertices_at runs on the CPU (the hand is on ",
-              dev.str(), ")");
+  GEARS_CHECK(dev.is_cpu() && theta.device().is_cpu(),
+              "TorchHand: joints_and_vertices_at runs on the CPU (the hand is on ", dev.str(),
+              ", theta on ", theta.device().str(), ")");
   const auto frames = frame_ids.to(torch::kCPU, torch::kLong).reshape({-1});
   const auto ids = vertex_ids.to(torch::kCPU, torch::kLong).reshape({-1});
   const int64_t P = ids.numel();
@@ -701,18 +740,21 @@ std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices_at(
               "TorchHand: vertex ids must lie in [0, ", m_num_verts, ")");
   GEARS_CHECK(P == 0 || (frames.min().item<int64_t>() >= 0 && frames.max().item<int64_t>() < B),
               "TorchHand: frame ids must lie in [0, ", B, ")");
-  const Kinematics k = kinematics(betas, theta);
-  auto joints = skeleton_and_tips(world_transforms(k, transl), skin(m_tips, betas, k, transl));
+  // The joints and the transforms of every frame in one node; SkinPairs blends the latter.
+  const auto joints_and_A =
+      HandJoints::apply(betas, theta, transl, tables_of(joint_buffers(betas.size(1))));
+  const torch::Tensor& A = joints_and_A[1];
 
   // The pose blend shapes of each pair's vertex in its frame, where the hand has them.
-  auto offsets = torch::zeros({0}, k.A.options());
+  auto offsets = torch::zeros({0}, A.options());
   if (m_has_posedirs) {
     const auto dirs = m_all.posedirs.view({m_num_verts, 3, -1}).index_select(0, ids);
-    offsets = (dirs * pose_feature(k.R).index_select(0, frames).unsqueeze(1)).sum(-1);
+    offsets =
+        (dirs * pose_feature(batch_rodrigues(theta)).index_select(0, frames).unsqueeze(1)).sum(-1);
   }
   const PairTables tables{m_all.v_template, m_all.shapedirs, m_weight_joints, m_weight_values};
-  auto verts = SkinPairs::apply(k.A, betas.to(k.A.dtype()), transl, offsets, frames, ids, tables);
-  return {joints, verts};
+  auto verts = SkinPairs::apply(A, betas.to(A.dtype()), transl, offsets, frames, ids, tables);
+  return {joints_and_A[0], verts};
 }
 
 torch::Tensor TorchHandImpl::pca_to_pose(const torch::Tensor& pca) const {

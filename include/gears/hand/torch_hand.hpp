@@ -4,6 +4,7 @@
 
 #include <torch/torch.h>
 
+#include <array>
 #include <utility>
 
 #include "gears/hand/hand_model.hpp"
@@ -101,6 +102,11 @@ class TorchHandImpl : public torch::nn::Module {
                      const torch::Tensor& transl) const;
   void check_inputs(const torch::Tensor& betas, const torch::Tensor& theta,
                     const torch::Tensor& transl) const;
+  /// What the joints node of torch_hand.cpp (HandJoints) reads, for the first `num_betas`
+  /// shape components: rest-joint template [16, 3] and shape directions [48, S'], the tips'
+  /// template [5, 3], shape directions [15, S'], pose directions [15, 135] (zero elements
+  /// without pose blend shapes) and skinning weights [5, 16].
+  std::array<torch::Tensor, 6> joint_buffers(int64_t num_betas) const;
 
   int m_num_betas = 0;
   int m_num_verts = 0;
