@@ -208,8 +208,8 @@ struct JointTables {
   torch::Tensor tip_weights;    ///< [5, 16]
 };
 
-/// Rodrigues' formula (paper Eq. 3's R) of one axis-angle θ, R = I + A K + B K² with K the
-/// cross-product matrix of θ and K² = θθᵀ − |θ|² I; the same branches as batch_rodrigues.
+/// Rodrigues' formula of one axis-angle θ (a joint's local rotation), R = I + A K + B K² with
+/// K the cross-product matrix of θ and K² = θθᵀ − |θ|² I; the same branches as batch_rodrigues.
 struct Rodrigues {
   double th[3], A, B, cA, cB;  ///< cA, cB: ∂A/∂θ = cA θ, ∂B/∂θ = cB θ
   double K[9], K2[9];
