@@ -105,10 +105,13 @@ void contact_figures(const RigidMeshTrack& obj, const MatrixXfR& hand, std::vect
     const Eigen::VectorXf sd = query.signed_distance_batch(local);
     pd_mm.push_back(std::max(0.0f, -sd.minCoeff()) * 1000.0);
     const PointIndex index(local);
-    const NeighbourTable nn = index.knn_batch(obj.vertices, 1);
+    // The nearest hand vertex within the fade distance of each object vertex (a ball query:
+    // a nearest-point search would visit most of the tree for the vertices far from the hand).
+    const NeighbourTable nn = index.radius_query_batch(obj.vertices, kContactFade, 1);
     std::vector<int32_t> ids;
     std::vector<float> values;
     for (Eigen::Index i = 0; i < obj.vertices.rows(); ++i) {
+      if (nn.counts[i] == 0) continue;
       const float d = std::sqrt(nn.sq_distances(i, 0));
       if (d >= kContactFade) continue;
       ids.push_back(static_cast<int32_t>(i));

@@ -14,11 +14,11 @@ std::vector<uint8_t> contact_map(const ObjectSurface& surface, const Points& han
                                  float threshold) {
   std::vector<uint8_t> contact(surface.size(), 0);
   if (hand_verts_object.rows() == 0) return contact;
-  // Index the (fewer) hand vertices, query every object sample.
+  // Index the hand vertices; a ball query of the threshold per object sample (a nearest-point
+  // search would visit most of the tree for the many samples far from the hand).
   const PointIndex hand(hand_verts_object);
-  const NeighbourTable nearest = hand.knn_batch(surface.points(), 1);
-  const float t2 = threshold * threshold;
-  for (int i = 0; i < surface.size(); ++i) contact[i] = nearest.sq_distances(i, 0) <= t2 ? 1 : 0;
+  const NeighbourTable near = hand.radius_query_batch(surface.points(), threshold, 1);
+  for (int i = 0; i < surface.size(); ++i) contact[i] = near.counts[i] > 0 ? 1 : 0;
   return contact;
 }
 
