@@ -198,16 +198,6 @@ class SkinPairs : public torch::autograd::Function<SkinPairs> {
   }
 };
 
-/// The hand's tables that the 21 joints read (HandJoints), the module's buffers.
-struct JointTables {
-  torch::Tensor J_template;     ///< [16, 3] shaped-rest-joint template
-  torch::Tensor J_shapedirs;    ///< [48, S]
-  torch::Tensor tip_template;   ///< [5, 3]
-  torch::Tensor tip_shapedirs;  ///< [15, S]
-  torch::Tensor tip_posedirs;   ///< [15, 135], or empty (zero elements) without pose blend shapes
-  torch::Tensor tip_weights;    ///< [5, 16]
-};
-
 /// Rodrigues' formula of one axis-angle θ (a joint's local rotation), R = I + A K + B K² with
 /// K the cross-product matrix of θ and K² = θθᵀ − |θ|² I; the same branches as batch_rodrigues.
 struct Rodrigues {
@@ -246,39 +236,30 @@ struct Rodrigues {
   }
 };
 
-/// JointTables from TorchHandImpl::joint_buffers, in the order of its fields.
-JointTables tables_of(const std::array<torch::Tensor, 6>& b) {
-  return {b[0], b[1], b[2], b[3], b[4], b[5]};
-}
-
 /// The 21 joints of a batch as one autograd node of plain loops: TorchHandImpl::kinematics
 /// (paper Eq. 4: G_k = G_pa R_k, t_k = t_pa + G_pa (J_k − J_pa)) and the skinning of the 5 tip
 /// vertices, with the backward written out. The fit evaluates the joints of a whole clip about
 /// a hundred times, where the op-by-op graph of small tensors cost most of its time. Inputs
 /// betas [B, S'], theta [B, 16, 3], transl [B, 3], float or double on the CPU; differentiable
 /// (once) in all three. Outputs the joints [B, 21, 3] and the rest → posed transforms A
-/// [B, 16, 12] (Kinematics::A, what SkinPairs reads). Computed in double.
+/// [B, 16, 12] (Kinematics::A, what SkinPairs reads). Computed in double. `buffers`: the
+/// hand's tables, TorchHandImpl::joint_buffers.
 class HandJoints : public torch::autograd::Function<HandJoints> {
  public:
   static torch::autograd::variable_list forward(torch::autograd::AutogradContext* ctx,
                                                 const torch::Tensor& betas,
                                                 const torch::Tensor& theta,
                                                 const torch::Tensor& transl,
-                                                const JointTables& tables) {
+                                                const std::array<torch::Tensor, 6>& buffers) {
     const auto b = betas.to(torch::kFloat64).contiguous();
     const auto th = theta.to(torch::kFloat64).contiguous();
     const auto tr = transl.to(torch::kFloat64).contiguous();
+    const Tables t(buffers);
     ctx->save_for_backward({b, th});
-    ctx->saved_data["J_template"] = tables.J_template;
-    ctx->saved_data["J_shapedirs"] = tables.J_shapedirs;
-    ctx->saved_data["tip_template"] = tables.tip_template;
-    ctx->saved_data["tip_shapedirs"] = tables.tip_shapedirs;
-    ctx->saved_data["tip_posedirs"] = tables.tip_posedirs;
-    ctx->saved_data["tip_weights"] = tables.tip_weights;
+    ctx->saved_data["tables"] = std::vector<torch::Tensor>(t.store.begin(), t.store.end());
     ctx->saved_data["dtypes"] = std::vector<int64_t>{static_cast<int64_t>(betas.scalar_type()),
                                                      static_cast<int64_t>(theta.scalar_type()),
                                                      static_cast<int64_t>(transl.scalar_type())};
-    const Tables t(tables);
     const int64_t B = th.size(0), S = b.size(1);
     auto out = torch::empty({B, kNumJoints, 3}, torch::kFloat64);
     auto A = torch::empty({B, kNumSkinJoints, 12}, torch::kFloat64);
@@ -307,12 +288,11 @@ class HandJoints : public torch::autograd::Function<HandJoints> {
     const auto saved = ctx->get_saved_variables();
     const auto& b = saved[0];
     const auto& th = saved[1];
-    const JointTables tables{
-        ctx->saved_data["J_template"].toTensor(),   ctx->saved_data["J_shapedirs"].toTensor(),
-        ctx->saved_data["tip_template"].toTensor(), ctx->saved_data["tip_shapedirs"].toTensor(),
-        ctx->saved_data["tip_posedirs"].toTensor(), ctx->saved_data["tip_weights"].toTensor()};
+    const std::vector<torch::Tensor> saved_tables = ctx->saved_data["tables"].toTensorVector();
+    std::array<torch::Tensor, 6> buffers;
+    std::copy(saved_tables.begin(), saved_tables.end(), buffers.begin());
+    const Tables t(buffers);  // already double: no copies
     const auto dtypes = ctx->saved_data["dtypes"].toIntVector();
-    const Tables t(tables);
     const auto g = grad_out[0].to(torch::kFloat64).contiguous();
     const auto gA =
         grad_out[1].defined() ? grad_out[1].to(torch::kFloat64).contiguous() : torch::Tensor();
@@ -409,18 +389,17 @@ class HandJoints : public torch::autograd::Function<HandJoints> {
   }
 
  private:
-  /// The tables as double arrays.
+  /// The tables as double arrays (in joint_buffers' order); tip_posedirs null without pose
+  /// blend shapes.
   struct Tables {
-    torch::Tensor store[6];
+    std::array<torch::Tensor, 6> store;  ///< the buffers in double, contiguous
     const double *J_template, *J_shapedirs, *tip_template, *tip_shapedirs, *tip_posedirs,
         *tip_weights;
     int64_t JD, SD;  ///< row lengths of the shape directions
-    explicit Tables(const JointTables& t) {
-      const torch::Tensor* in[6] = {&t.J_template,    &t.J_shapedirs,  &t.tip_template,
-                                    &t.tip_shapedirs, &t.tip_posedirs, &t.tip_weights};
+    explicit Tables(const std::array<torch::Tensor, 6>& buffers) {
       const double* out[6];
       for (int i = 0; i < 6; ++i) {
-        store[i] = in[i]->to(torch::kFloat64).contiguous();
+        store[i] = buffers[i].to(torch::kFloat64).contiguous();
         out[i] = store[i].numel() ? store[i].data_ptr<double>() : nullptr;
       }
       J_template = out[0], J_shapedirs = out[1], tip_template = out[2], tip_shapedirs = out[3];
@@ -487,14 +466,9 @@ class HandJoints : public torch::autograd::Function<HandJoints> {
       for (int j = 0; j < kNumSkinJoints; ++j) {
         const double w = tb.tip_weights[kNumSkinJoints * i + j];
         if (w == 0) continue;
-        for (int r = 0; r < 3; ++r) {
-          double a = t[j][r];
-          for (int c = 0; c < 3; ++c) {
-            M[4 * r + c] += w * G[j][3 * r + c];
-            a -= G[j][3 * r + c] * J[j][c];
-          }
-          M[4 * r + 3] += w * a;
-        }
+        double a[12];
+        transform(j, a);
+        for (int e = 0; e < 12; ++e) M[e] += w * a[e];
       }
     }
   };
@@ -717,7 +691,7 @@ torch::Tensor TorchHandImpl::joints(const torch::Tensor& betas, const torch::Ten
                                     const torch::Tensor& transl) {
   check_inputs(betas, theta, transl);
   if (theta.device().is_cpu() && m_J_template.device().is_cpu())
-    return HandJoints::apply(betas, theta, transl, tables_of(joint_buffers(betas.size(1))))[0];
+    return HandJoints::apply(betas, theta, transl, joint_buffers(betas.size(1)))[0];
   const Kinematics k = kinematics(betas, theta);
   return skeleton_and_tips(world_transforms(k, transl), skin(m_tips, betas, k, transl));
 }
@@ -741,8 +715,7 @@ std::pair<torch::Tensor, torch::Tensor> TorchHandImpl::joints_and_vertices_at(
   GEARS_CHECK(P == 0 || (frames.min().item<int64_t>() >= 0 && frames.max().item<int64_t>() < B),
               "TorchHand: frame ids must lie in [0, ", B, ")");
   // The joints and the transforms of every frame in one node; SkinPairs blends the latter.
-  const auto joints_and_A =
-      HandJoints::apply(betas, theta, transl, tables_of(joint_buffers(betas.size(1))));
+  const auto joints_and_A = HandJoints::apply(betas, theta, transl, joint_buffers(betas.size(1)));
   const torch::Tensor& A = joints_and_A[1];
 
   // The pose blend shapes of each pair's vertex in its frame, where the hand has them.
