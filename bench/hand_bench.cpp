@@ -1,5 +1,6 @@
 /// @file
-/// @brief Hand benchmarks: batched posing (Eigen loop vs LibTorch), IK, fitting 120 frames.
+/// @brief Hand benchmarks: batched posing (Eigen loop vs LibTorch), IK, fitting 120 frames,
+/// building the open hand.
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
@@ -11,6 +12,7 @@
 #include "gears/hand/fit_hand.hpp"
 #include "gears/hand/hand_model.hpp"
 #include "gears/hand/ik.hpp"
+#include "gears/hand/open_hand.hpp"
 #include "gears/hand/pose_hand.hpp"
 #include "gears/hand/torch_hand.hpp"
 #include "gears/hand/torch_ik.hpp"
@@ -156,6 +158,12 @@ void BM_Fit120(benchmark::State& state) {
 }
 // Argument: 0 = the paper's fit, 1 = with the penetration term on every vertex, 2 = on 500.
 BENCHMARK(BM_Fit120)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// Building the open hand from its recipe (what `gears hand make` and the asset test run).
+void BM_MakeOpenHand(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(make_open_hand().num_betas());
+}
+BENCHMARK(BM_MakeOpenHand)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 

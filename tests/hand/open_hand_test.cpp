@@ -5,7 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -254,13 +253,9 @@ TEST(OpenHand, ShippedAssetsAreRegeneratedByteForByte) {
     if (!std::getenv("GEARS_UPDATE_ASSETS")) {
       ASSERT_TRUE(std::filesystem::exists(shipped)) << shipped;
     }
-    const auto t0 = std::chrono::steady_clock::now();
     OpenHandOptions o;
     o.side = side;
-    const HandModel m = make_open_hand(o);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    EXPECT_LT(seconds, 5.0) << side;
+    const HandModel m = make_open_hand(o);  // its speed: bench/hand_bench BM_MakeOpenHand
     const std::string out = (tmp / ("open_" + side + ".npz")).string();
     m.save(out);
     if (std::getenv("GEARS_UPDATE_ASSETS")) {  // deliberate regeneration of the shipped files

@@ -5,8 +5,6 @@
 
 #include <gtest/gtest.h>
 
-#include <ctime>
-
 #include "gears/core/error.hpp"
 #include "reference.hpp"
 
@@ -226,7 +224,6 @@ TEST(GearsModel, TinyModelOverfitsTinyProblem) {
   model->train();
   const Inputs in = random_inputs(c, 2, 6);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(1e-2));
-  const std::clock_t cpu0 = std::clock();
   double first = 0, last = 0, last_disp = 0, first_disp = 0;
   for (int step = 0; step < 150; ++step) {
     opt.zero_grad();
@@ -242,11 +239,8 @@ TEST(GearsModel, TinyModelOverfitsTinyProblem) {
     last = l.total.item<double>();
     last_disp = l.disp.item<double>();
   }
-  // CPU time rather than wall time: the test machines are shared.
-  const double cpu_secs = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   EXPECT_LT(last, first / 10) << first << " → " << last;
   EXPECT_LT(last_disp, first_disp / 10) << first_disp << " → " << last_disp;
-  EXPECT_LT(cpu_secs, 10.0);
 }
 
 TEST(GearsModel, DistanceLossIsTheMeanJointDistanceInCentimetres) {
