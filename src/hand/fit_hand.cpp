@@ -313,7 +313,8 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
       if (t > 0) a = closest_equivalent(a, theta0.row(t - 1).segment<3>(3 * k).transpose());
       theta0.row(t).segment<3>(3 * k) = a.transpose();
     }
-    transl0.row(t) = ik_translation(j, rest).transpose() / kTranslScale;
+    const Vec3 transl = ik_translation(j, rest) / kTranslScale;
+    transl0.row(t) << transl.x(), transl.y(), transl.z();
   }
   const bool penetration = opt.has_penetration_term();
   if (penetration)

@@ -19,7 +19,8 @@ TEST(Metrics, ContactMapAndIoU) {
     const Vec3 p = surface.points().row(i);
     if (p.x() > 0.04f) {
       near_cap.conservativeResize(near_cap.rows() + 1, 3);
-      near_cap.bottomRows(1) = (p * (0.051f / p.norm())).transpose();
+      const Vec3 q = p * (0.051f / p.norm());
+      near_cap.row(near_cap.rows() - 1) << q.x(), q.y(), q.z();
     }
   }
   const std::vector<uint8_t> cap = contact_map(surface, near_cap);
