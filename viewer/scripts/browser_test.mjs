@@ -118,6 +118,19 @@ async function main() {
     };
     report.first = await atFrame(0);
     report.last = await atFrame(last);
+    // The camera frames the whole clip: every frame's meshes are in the picture, and the clip
+    // as a whole covers a good part of it (not a speck in a wide view).
+    const rects = [];
+    for (const f of [0, Math.floor(last / 2), last]) {
+      rects.push(await page.evaluate((n) => { window.gearsViewer.setFrame(n);
+                                              return window.gearsViewer.screenRect(); }, f));
+    }
+    report.screenRects = rects;
+    check(rects.every((r) => r.min.every((x) => x >= -1) && r.max.every((x) => x <= 1)),
+          `content leaves the picture: ${JSON.stringify(rects)}`);
+    const span = (i) => Math.max(...rects.map((r) => r.max[i])) - Math.min(...rects.map((r) => r.min[i]));
+    report.coverage = (span(0) * span(1)) / 4;  // of the picture's area, by the clip's rectangle
+    check(report.coverage > 0.25, `the clip covers too little of the picture (${report.coverage})`);
     check(report.first.frame === 0 && report.last.frame === last, 'the timeline did not set the frame');
     check(report.last.label.startsWith(`${last} /`), `frame label is "${report.last.label}"`);
     const moved = Math.hypot(...report.first.vertex0.map((x, i) => x - report.last.vertex0[i]));

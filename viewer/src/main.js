@@ -258,21 +258,79 @@ function buildToggles() {
   }
 }
 
+/// The smallest distance from `center` along `dir` at which a camera looking back at `center`
+/// sees every corner of `box`: a corner at offset q lies at depth dist − q·dir and must be
+/// within tan(fov/2) of it, vertically and (with the aspect ratio) horizontally. Tighter than
+/// the box's bounding sphere, which leaves most of a picture empty when the hand travels far.
+function fittingDistance(box, center, dir) {
+  const up0 = new THREE.Vector3(0, 1, 0);
+  const right = new THREE.Vector3().crossVectors(up0, dir).normalize();
+  const up = new THREE.Vector3().crossVectors(dir, right);
+  const tanV = Math.tan(THREE.MathUtils.degToRad(camera.fov / 2));
+  const tanH = tanV * camera.aspect;
+  let dist = 0;
+  const q = new THREE.Vector3();
+  for (let c = 0; c < 8; ++c) {
+    q.set(c & 1 ? box.max.x : box.min.x, c & 2 ? box.max.y : box.min.y,
+          c & 4 ? box.max.z : box.min.z).sub(center);
+    const depth = q.dot(dir);
+    dist = Math.max(dist, depth + Math.abs(q.dot(up)) / tanV, depth + Math.abs(q.dot(right)) / tanH);
+  }
+  return dist;
+}
+
+/// The default view: from the front right, above.
+const kViewDirection = new THREE.Vector3(0.55, 0.45, 0.7).normalize();
+
+/// The view direction for content whose meshes have the given centres (over the clip): the
+/// default's elevation, turned about the vertical to look across the main horizontal
+/// direction of travel (the centres' principal axis), so that a reach and a carry run across
+/// the picture rather than away from the camera. Content that hardly travels, or travels
+/// as much one way as the other, keeps the default.
+function viewDirection(centres) {
+  if (centres.length < 2) return kViewDirection.clone();
+  let mx = 0, mz = 0;
+  for (const c of centres) (mx += c.x / centres.length), (mz += c.z / centres.length);
+  let sxx = 0, sxz = 0, szz = 0;
+  for (const c of centres) {
+    const dx = c.x - mx, dz = c.z - mz;
+    (sxx += dx * dx), (sxz += dx * dz), (szz += dz * dz);
+  }
+  // The 2 × 2 covariance's eigenvalues and its major axis.
+  const half = (sxx + szz) / 2, diff = Math.hypot((sxx - szz) / 2, sxz);
+  const major = half + diff, minor = half - diff;
+  const spread = Math.sqrt(major / centres.length);
+  if (spread < 0.03 || major < 2 * minor) return kViewDirection.clone();
+  const angle = 0.5 * Math.atan2(2 * sxz, sxx - szz);
+  const across = new THREE.Vector2(-Math.sin(angle), Math.cos(angle));  // ⊥ (cos, sin)
+  const def = new THREE.Vector2(kViewDirection.x, kViewDirection.z);
+  if (across.dot(def) < 0) across.negate();
+  across.multiplyScalar(def.length());
+  return new THREE.Vector3(across.x, kViewDirection.y, across.y).normalize();
+}
+
 /// Fits the camera to the content over the whole clip (first, middle and last frame), so that
 /// every frame of a render is seen from the same place.
 function frameCamera() {
   const box = new THREE.Box3();
+  const centres = [];
   for (const k of [0, Math.floor((state.numFrames - 1) / 2), state.numFrames - 1]) {
     applyTime(k / state.fps);
     state.root.updateMatrixWorld(true);
-    box.union(new THREE.Box3().setFromObject(state.root));
+    state.root.traverse((o) => {
+      if (!o.isMesh) return;
+      const b = new THREE.Box3().setFromObject(o, true);  // true: with the morph targets
+      if (b.isEmpty()) return;
+      box.union(b);
+      centres.push(b.getCenter(new THREE.Vector3()));
+    });
   }
   applyTime(0);
   if (box.isEmpty()) return;
   const center = box.getCenter(new THREE.Vector3());
   const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 0.02);
-  const dist = (radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2))) * 1.05;
-  const dir = new THREE.Vector3(0.55, 0.45, 0.7).normalize();
+  const dir = viewDirection(centres);
+  const dist = Math.max(fittingDistance(box, center, dir), 0.05) * 1.08;
   camera.position.copy(center).addScaledVector(dir, dist);
   camera.near = dist / 100;
   camera.far = dist * 10;
@@ -407,6 +465,27 @@ const hook = {
   },
   play: () => setPlaying(true),
   pause: () => setPlaying(false),
+  /// Where the content of the current frame is in the picture: the rectangle around its
+  /// meshes' box corners in normalised device coordinates, {min: [x, y], max: [x, y]} (in view
+  /// while within [−1, 1]).
+  screenRect() {
+    state.root.updateMatrixWorld(true);
+    camera.updateMatrixWorld(true);
+    const rect = { min: [Infinity, Infinity], max: [-Infinity, -Infinity] };
+    const p = new THREE.Vector3();
+    state.root.traverse((o) => {
+      if (!o.isMesh) return;
+      const b = new THREE.Box3().setFromObject(o, true);
+      if (b.isEmpty()) return;
+      for (let c = 0; c < 8; ++c) {
+        p.set(c & 1 ? b.max.x : b.min.x, c & 2 ? b.max.y : b.min.y, c & 4 ? b.max.z : b.min.z);
+        p.project(camera);
+        rect.min = [Math.min(rect.min[0], p.x), Math.min(rect.min[1], p.y)];
+        rect.max = [Math.max(rect.max[0], p.x), Math.max(rect.max[1], p.y)];
+      }
+    });
+    return rect;
+  },
   /// World-space bounding box of a hand at the current frame: {min: [x,y,z], max: [x,y,z]}.
   handBox(name) {
     const h = state.hands.find((x) => x.name === name);
