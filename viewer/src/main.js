@@ -258,6 +258,16 @@ function buildToggles() {
   }
 }
 
+/// The eight corners of a box, as new vectors.
+function boxCorners(box) {
+  const corners = [];
+  for (let c = 0; c < 8; ++c) {
+    corners.push(new THREE.Vector3(c & 1 ? box.max.x : box.min.x, c & 2 ? box.max.y : box.min.y,
+                                   c & 4 ? box.max.z : box.min.z));
+  }
+  return corners;
+}
+
 /// The smallest distance from `center` along `dir` at which a camera looking back at `center`
 /// sees every corner of `box`: a corner at offset q lies at depth dist − q·dir and must be
 /// within tan(fov/2) of it, vertically and (with the aspect ratio) horizontally. Tighter than
@@ -269,10 +279,8 @@ function fittingDistance(box, center, dir) {
   const tanV = Math.tan(THREE.MathUtils.degToRad(camera.fov / 2));
   const tanH = tanV * camera.aspect;
   let dist = 0;
-  const q = new THREE.Vector3();
-  for (let c = 0; c < 8; ++c) {
-    q.set(c & 1 ? box.max.x : box.min.x, c & 2 ? box.max.y : box.min.y,
-          c & 4 ? box.max.z : box.min.z).sub(center);
+  for (const corner of boxCorners(box)) {
+    const q = corner.sub(center);
     const depth = q.dot(dir);
     dist = Math.max(dist, depth + Math.abs(q.dot(up)) / tanV, depth + Math.abs(q.dot(right)) / tanH);
   }
@@ -472,13 +480,11 @@ const hook = {
     state.root.updateMatrixWorld(true);
     camera.updateMatrixWorld(true);
     const rect = { min: [Infinity, Infinity], max: [-Infinity, -Infinity] };
-    const p = new THREE.Vector3();
     state.root.traverse((o) => {
       if (!o.isMesh) return;
       const b = new THREE.Box3().setFromObject(o, true);
       if (b.isEmpty()) return;
-      for (let c = 0; c < 8; ++c) {
-        p.set(c & 1 ? b.max.x : b.min.x, c & 2 ? b.max.y : b.min.y, c & 4 ? b.max.z : b.min.z);
+      for (const p of boxCorners(b)) {
         p.project(camera);
         rect.min = [Math.min(rect.min[0], p.x), Math.min(rect.min[1], p.y)];
         rect.max = [Math.max(rect.max[0], p.x), Math.max(rect.max[1], p.y)];
