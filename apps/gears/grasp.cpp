@@ -45,7 +45,10 @@ void add_grasp_command(CLI::App& app) {
                   "(K) m, intersection_volume (K) m³, contact_fingers (K) bits thumb..pinky, "
                   "stability (K), type (K) power/precision")
       ->required();
-  cmd->add_option("--count", count, "grasps wanted (default 32)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--count", count,
+                  "grasps wanted (default 32); 0 with --kind writes the object's mesh alone "
+                  "(<output>.obj, no npz), e.g. to pair it with a grasp file made elsewhere")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", seed, "random seed (same seed, same grasps)");
   cmd->add_option("--hand", hand_path, "hand file (default: the shipped open right hand)");
   cmd->add_option("--betas-std", betas_std,
@@ -67,6 +70,9 @@ void add_grasp_command(CLI::App& app) {
                 "grasp: give either a MESH file or --kind NAME (a procedural object)");
     GEARS_CHECK(betas_std >= 0, "grasp: --betas-std must be ≥ 0, got ", betas_std);
     GEARS_CHECK(sdf_pitch >= 0, "grasp: --sdf-pitch must be ≥ 0 m (0: automatic), got ", sdf_pitch);
+    GEARS_CHECK(count > 0 || !kind.empty(),
+                "grasp: --count 0 writes a --kind object's mesh alone; with a MESH file there is "
+                "nothing to do (ask for one grasp or more)");
     torch::set_num_threads(threads);
     std::string name, obj_mesh;
     TriangleMesh object;
@@ -80,6 +86,11 @@ void add_grasp_command(CLI::App& app) {
       if (!out_dir.empty()) fs::create_directories(out_dir);
       write_mesh(mesh_file.string(), object.vertices, object.faces);
       obj_mesh = mesh_file.filename().string();
+      if (count == 0) {
+        log_info("grasp: wrote the mesh of '" + name + "' to " + mesh_file.string() +
+                 " (--count 0: no grasps, no npz)");
+        return;
+      }
     } else {
       const MeshData mesh = read_mesh(mesh_path, parse_length_unit(unit));
       object = TriangleMesh(mesh.vertices, mesh.faces);

@@ -33,6 +33,17 @@ TEST(GraspCli, ProceduralKindToStaticGraspFile) {
   const Vec3 extent = m.vertices.colwise().maxCoeff() - m.vertices.colwise().minCoeff();
   EXPECT_NEAR(extent.maxCoeff(), 0.07f, 0.002f);
 
+  // --count 0: the same object's mesh alone, byte for byte, and no grasp file.
+  const test::CliRun mesh_only = test::run_gears_cli(
+      dir, "grasp --kind sphere --size 0.07 --count 0 -o '" + dir.file("alone.npz") + "'");
+  ASSERT_EQ(mesh_only.code, 0) << mesh_only.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "alone.npz"));
+  EXPECT_EQ(test::read_text(dir.file("alone.obj")), test::read_text(dir.file("ball.obj")));
+  const test::CliRun nothing = test::run_gears_cli(
+      dir, "grasp '" + dir.file("ball.obj") + "' --count 0 -o '" + dir.file("none.npz") + "'");
+  EXPECT_EQ(nothing.code, 2);
+  EXPECT_NE(nothing.err.find("--count 0"), std::string::npos) << nothing.err;
+
   const test::CliRun cup =
       test::run_gears_cli(dir, "grasp --kind cup -o '" + dir.file("cup.npz") + "'");
   EXPECT_EQ(cup.code, 2);
