@@ -1,0 +1,46 @@
+/// @file
+/// @brief The README's first command, scripts/demo, end to end on the built CLI: the shipped
+/// grasp becomes a clip, the shipped model synthesizes the hand, and what it writes holds up.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include "io/io_test_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+TEST(Demo, SynthesizesTheShippedSceneAndReportsIt) {
+  const fs::path src(GEARS_SOURCE_DIR);
+  if (!fs::exists(src / "assets" / "models" / "gears-cpu-small.ckpt"))
+    GTEST_SKIP() << "no shipped model";
+  const gears::test::ScratchDir dir;
+  const fs::path out = dir.path() / "demo";
+  // No picture here: the viewer test covers rendering, and Chromium would double the time.
+  const gears::test::CliRun run = gears::test::run_captured(
+      dir, "GEARS_DEMO_NO_BUILD=1 GEARS_DEMO_NO_PICTURE=1 GEARS_CLI='" + std::string(GEARS_CLI) +
+               "' GEARS_DEMO_OUT='" + out.string() + "' '" + (src / "scripts" / "demo").string() +
+               "'");
+  ASSERT_EQ(run.code, 0) << run.out << run.err;
+  for (const char* f : {"synthesized.npz", "demo.glb", "eval/report.md", "mug_grasp.obj"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_NE(run.out.find("demo: hand motion"), std::string::npos) << run.out;
+
+  // The shipped grasp, not a new one, made the scene.
+  EXPECT_EQ(gears::test::read_text(out / "mug_grasp.npz"),
+            gears::test::read_text(src / "assets" / "demo" / "mug_grasp.npz"));
+  // The clip's own hand is the scene's ground truth, and the model's hand is near it (the
+  // relaxed hand is ~15 mm off on such clips; a broken model lands far from the README's
+  // 9.6 mm).
+  const auto report = nlohmann::json::parse(gears::test::read_text(out / "eval" / "report.json"));
+  double mpjpe = NAN;
+  for (const auto& row : report.at("overall"))
+    if (row.at("method") == "gears") mpjpe = row.at("mpjpe_mm").get<double>();
+  EXPECT_GT(mpjpe, 1.0);
+  EXPECT_LT(mpjpe, 12.0);
+}
+
+}  // namespace
