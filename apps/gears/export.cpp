@@ -8,15 +8,15 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "export_glb.hpp"
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
-#include "gears/core/paths.hpp"
 #include "gears/core/progress.hpp"
 #include "gears/geometry/mesh_query.hpp"
 #include "gears/geometry/point_index.hpp"
 #include "gears/geometry/triangle_mesh.hpp"
+#include "gears/hand/default_hand.hpp"
 #include "gears/hand/hand_model.hpp"
-#include "gears/hand/open_hand.hpp"
 #include "gears/hand/pose_hand.hpp"
 #include "gears/io/gltf_export.hpp"
 #include "gears/io/mesh_io.hpp"
@@ -32,26 +32,6 @@ namespace {
 /// within 2 mm; the heat map fades out to kContactFade.
 constexpr float kContactDistance = 0.002f;
 constexpr float kContactFade = 0.006f;
-
-/// The hand model for `side`: --hand FILE, else the shipped open hand, else the open hand
-/// generated in memory (deterministic, the same model the asset holds).
-HandModel load_hand(const std::string& path, const std::string& side) {
-  HandModel model;
-  if (!path.empty()) {
-    model = HandModel::load(path);
-  } else {
-    const fs::path asset = fs::path(assets_dir()) / "hands" / ("open_" + side + ".npz");
-    if (fs::exists(asset)) {
-      model = HandModel::load(asset.string());
-    } else {
-      OpenHandOptions opt;
-      opt.side = side;
-      model = make_open_hand(opt);
-    }
-  }
-  if (model.side != side) model = model.mirrored();
-  return model;
-}
 
 /// Hand vertices per frame, #T by 3V: the sequence's `verts`, or the hand posed from its
 /// hand_* keys. Empty when the sequence has neither.
@@ -126,99 +106,111 @@ void contact_figures(const RigidMeshTrack& obj, const MatrixXfR& hand, std::vect
   bar.finish();
 }
 
+}  // namespace
+
+void export_sequence_glb(const std::string& seq_path, const std::string& out,
+                         const GlbExportOptions& options) {
+  const Sequence seq = read_sequence(seq_path);
+  const int T = seq.num_frames();
+  AnimatedScene scene;
+  scene.fps = seq.fps;
+
+  RigidMeshTrack obj;
+  obj.name = "object";
+  if (seq.has_embedded_mesh()) {
+    obj.vertices = seq.obj_verts;
+    obj.faces = seq.obj_faces;
+  } else {
+    const MeshData mesh = read_mesh(resolve_obj_mesh(seq_path, seq));
+    obj.vertices = mesh.vertices;
+    obj.faces = mesh.faces;
+    obj.name = fs::path(seq.obj_mesh).parent_path().filename().string();
+    if (obj.name.empty()) obj.name = fs::path(seq.obj_mesh).stem().string();
+  }
+  obj.poses = object_poses(seq);
+
+  const HandModel model = load_hand_or_default(options.hand_path, seq.side);
+  struct Input {
+    std::string path;
+    const Sequence* seq;
+    Rgba color;
+    Rgba joint_color;
+  };
+  Sequence other;
+  std::vector<Input> inputs = {
+      {seq_path, &seq, Rgba(0.93f, 0.72f, 0.60f, 1.0f), Rgba(0.15f, 0.35f, 0.95f, 1.0f)}};
+  if (!options.compare_path.empty()) {
+    other = read_sequence(options.compare_path);
+    GEARS_CHECK(other.num_frames() == T, options.compare_path, " has ", other.num_frames(),
+                " frames but ", seq_path, " has ", T, "; --compare needs the same clip");
+    inputs.push_back({options.compare_path, &other, Rgba(0.35f, 0.72f, 0.48f, 0.85f),
+                      Rgba(0.9f, 0.25f, 0.2f, 1.0f)});
+  }
+
+  for (const auto& in : inputs) {
+    std::string name = fs::path(in.path).stem().string();
+    if (!scene.hands.empty() && scene.hands[0].name == name) name += " (compare)";
+    const HandModel m = in.seq->side == model.side ? model : model.mirrored();
+    MatrixXfR verts = hand_vertices(*in.seq, m, in.path);
+    if (verts.rows() == 0) {
+      log_warn(in.path + ": no 'verts' and no hand_* keys; exporting without this hand");
+    } else {
+      DeformingMeshTrack hand;
+      hand.name = name;
+      hand.faces = m.faces;
+      hand.vertices = std::move(verts);
+      hand.color = in.color;
+      scene.hands.push_back(std::move(hand));
+    }
+    if (options.joints && in.seq->has_joints()) {
+      PointTrack mk;
+      mk.name = name + " joints";
+      mk.points = in.seq->joints;
+      mk.color = in.joint_color;
+      scene.markers.push_back(std::move(mk));
+    }
+  }
+
+  if (options.figures && !scene.hands.empty()) {
+    std::vector<double> pd;
+    contact_figures(obj, scene.hands[0].vertices, pd, obj.contact);
+    scene.figures["penetration depth (mm)"] = pd;
+    const auto max_pd = *std::max_element(pd.begin(), pd.end());
+    log_info("export: penetration depth max " + std::to_string(max_pd) + " mm");
+  }
+  scene.objects.push_back(std::move(obj));
+
+  GltfExportOptions opt;
+  opt.linear_hands = !options.step;
+  write_glb(scene, out, opt);
+  std::cout << "export: wrote " << out << " (" << T << " frames at " << seq.fps << " fps, "
+            << scene.hands.size() << " hand(s), " << fs::file_size(out) / 1024
+            << " KiB); view it with: gears view " << out << std::endl;
+}
+
+namespace {
+
 void add_export_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export", "Write an animated binary glTF (.glb) of a sequence for the viewer or Blender");
-  static std::string seq_path, out, hand_path, compare_path;
-  static bool no_joints = false, no_figures = false, step = false;
+  static std::string seq_path, out;
+  static GlbExportOptions o;
+  static bool no_joints = false, no_figures = false;
   cmd->add_option("SEQUENCE", seq_path, "sequence .npz (DESIGN §4)")->required();
   cmd->add_option("-o,--output", out, ".glb to write")->required();
-  cmd->add_option("--hand", hand_path,
+  cmd->add_option("--hand", o.hand_path,
                   "hand model .npz (default: the open hand of the sequence's side)");
-  cmd->add_option("--compare", compare_path,
+  cmd->add_option("--compare", o.compare_path,
                   "a second sequence of the same clip (ground truth or a baseline), drawn as a "
                   "second hand in another colour");
   cmd->add_flag("--no-joints", no_joints, "leave out the joint markers");
   cmd->add_flag("--no-figures", no_figures,
                 "leave out penetration depth and contact (computed per frame otherwise)");
-  cmd->add_flag("--step", step, "no blending between frames (STEP morph interpolation)");
+  cmd->add_flag("--step", o.step, "no blending between frames (STEP morph interpolation)");
   cmd->callback([] {
-    const Sequence seq = read_sequence(seq_path);
-    const int T = seq.num_frames();
-    AnimatedScene scene;
-    scene.fps = seq.fps;
-
-    RigidMeshTrack obj;
-    obj.name = "object";
-    if (seq.has_embedded_mesh()) {
-      obj.vertices = seq.obj_verts;
-      obj.faces = seq.obj_faces;
-    } else {
-      const MeshData mesh = read_mesh(resolve_obj_mesh(seq_path, seq));
-      obj.vertices = mesh.vertices;
-      obj.faces = mesh.faces;
-      obj.name = fs::path(seq.obj_mesh).parent_path().filename().string();
-      if (obj.name.empty()) obj.name = fs::path(seq.obj_mesh).stem().string();
-    }
-    obj.poses = object_poses(seq);
-
-    const HandModel model = load_hand(hand_path, seq.side);
-    struct Input {
-      std::string path;
-      const Sequence* seq;
-      Rgba color;
-      Rgba joint_color;
-    };
-    Sequence other;
-    std::vector<Input> inputs = {
-        {seq_path, &seq, Rgba(0.93f, 0.72f, 0.60f, 1.0f), Rgba(0.15f, 0.35f, 0.95f, 1.0f)}};
-    if (!compare_path.empty()) {
-      other = read_sequence(compare_path);
-      GEARS_CHECK(other.num_frames() == T, compare_path, " has ", other.num_frames(),
-                  " frames but ", seq_path, " has ", T, "; --compare needs the same clip");
-      inputs.push_back(
-          {compare_path, &other, Rgba(0.35f, 0.72f, 0.48f, 0.85f), Rgba(0.9f, 0.25f, 0.2f, 1.0f)});
-    }
-
-    for (const auto& in : inputs) {
-      std::string name = fs::path(in.path).stem().string();
-      if (!scene.hands.empty() && scene.hands[0].name == name) name += " (compare)";
-      const HandModel m = in.seq->side == model.side ? model : model.mirrored();
-      MatrixXfR verts = hand_vertices(*in.seq, m, in.path);
-      if (verts.rows() == 0) {
-        log_warn(in.path + ": no 'verts' and no hand_* keys; exporting without this hand");
-      } else {
-        DeformingMeshTrack hand;
-        hand.name = name;
-        hand.faces = m.faces;
-        hand.vertices = std::move(verts);
-        hand.color = in.color;
-        scene.hands.push_back(std::move(hand));
-      }
-      if (!no_joints && in.seq->has_joints()) {
-        PointTrack mk;
-        mk.name = name + " joints";
-        mk.points = in.seq->joints;
-        mk.color = in.joint_color;
-        scene.markers.push_back(std::move(mk));
-      }
-    }
-
-    if (!no_figures && !scene.hands.empty()) {
-      std::vector<double> pd;
-      contact_figures(obj, scene.hands[0].vertices, pd, obj.contact);
-      scene.figures["penetration depth (mm)"] = pd;
-      const auto max_pd = *std::max_element(pd.begin(), pd.end());
-      log_info("export: penetration depth max " + std::to_string(max_pd) + " mm");
-    }
-    scene.objects.push_back(std::move(obj));
-
-    GltfExportOptions opt;
-    opt.linear_hands = !step;
-    write_glb(scene, out, opt);
-    std::cout << "export: wrote " << out << " (" << T << " frames at " << seq.fps << " fps, "
-              << scene.hands.size() << " hand(s), " << fs::file_size(out) / 1024
-              << " KiB); view it with: gears view " << out << std::endl;
+    o.joints = !no_joints;
+    o.figures = !no_figures;
+    export_sequence_glb(seq_path, out, o);
   });
 }
 

@@ -5,7 +5,9 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "export_glb.hpp"
 #include "gears/core/error.hpp"
+#include "gears/core/log.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/io/sequence_io.hpp"
 #include "gears/synth/synthesize.hpp"
@@ -15,7 +17,7 @@ namespace gears::cli {
 namespace {
 
 struct SynthesizeArgs {
-  std::string task, out, model, mesh, hand, device;
+  std::string task, out, model, mesh, hand, device, glb;
   bool no_fit = false, verts = false, unknown_shape = false, fit_wrist_orientation = false;
   int window = 0, overlap = -1;
   float penetration_weight = FitOptions().w_penetration;
@@ -57,6 +59,14 @@ void run(const SynthesizeArgs& a) {
       "%.2fs)\n",
       a.out.c_str(), out.num_frames(), times.sensors, times.networks, times.ik_and_local,
       times.fitting);
+  if (!a.glb.empty()) {
+    std::fflush(stdout);  // the line above before the export's log
+    GlbExportOptions g;
+    g.hand_path = a.hand;
+    if (!out.has_hand_pose() && out.verts.rows() == 0)
+      log_warn("synthesize: --no-fit gives joints only; the .glb shows them without a hand mesh");
+    export_sequence_glb(a.out, a.glb, g);
+  }
 }
 
 void add_synthesize_command(CLI::App& app) {
@@ -70,6 +80,13 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_option("-o,--output", a.out,
                   "Output sequence .npz (joints, joints_init, hand parameters)")
       ->required();
+  cmd->add_option("--glb", a.glb,
+                  "Also write an animated .glb of the result (as gears export OUT.npz -o GLB)")
+      ->check([](const std::string& p) {
+        return p.size() > 4 && p.compare(p.size() - 4, 4, ".glb") == 0
+                   ? std::string()
+                   : "must name a .glb file, got '" + p + "'";
+      });
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--mesh", a.mesh, "Object mesh (default: the task's obj_mesh or embedded mesh)");
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");

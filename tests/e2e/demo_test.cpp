@@ -1,6 +1,7 @@
 /// @file
 /// @brief The README's first command, scripts/demo, end to end on the built CLI: the shipped
-/// grasp becomes a clip, the shipped model synthesizes the hand, and what it writes holds up.
+/// grasp becomes a clip, the shipped model synthesizes the hand, and what it writes holds up;
+/// `synthesize --glb` on the same scene.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -41,6 +42,27 @@ TEST(Demo, SynthesizesTheShippedSceneAndReportsIt) {
     if (row.at("method") == "gears") mpjpe = row.at("mpjpe_mm").get<double>();
   EXPECT_GT(mpjpe, 1.0);
   EXPECT_LT(mpjpe, 12.0);
+
+  // `synthesize --glb` writes what `export` makes of the same output, byte for byte.
+  fs::path scene;
+  for (const auto& e : fs::recursive_directory_iterator(out / "scene" / "shards"))
+    if (e.path().extension() == ".npz") scene = e.path();
+  ASSERT_FALSE(scene.empty());
+  const std::string cli = "'" + std::string(GEARS_CLI) + "' ";
+  const gears::test::CliRun with_glb = gears::test::run_captured(
+      dir, cli + "synthesize '" + scene.string() + "' -o '" + dir.file("again.npz") + "' --glb '" +
+               dir.file("again.glb") + "'");
+  ASSERT_EQ(with_glb.code, 0) << with_glb.err;
+  const gears::test::CliRun exported = gears::test::run_captured(
+      dir, cli + "export '" + dir.file("again.npz") + "' -o '" + dir.file("exported.glb") + "'");
+  ASSERT_EQ(exported.code, 0) << exported.err;
+  EXPECT_EQ(gears::test::read_text(dir.file("again.glb")),
+            gears::test::read_text(dir.file("exported.glb")));
+  const gears::test::CliRun not_glb = gears::test::run_captured(
+      dir, cli + "synthesize '" + scene.string() + "' -o '" + dir.file("x.npz") + "' --glb '" +
+               dir.file("x.gltf") + "'");
+  EXPECT_NE(not_glb.code, 0);
+  EXPECT_NE(not_glb.err.find(".glb"), std::string::npos) << not_glb.err;
 }
 
 }  // namespace
