@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""A synthesis task of your own, as JSON: a right hand reaches for an upright object standing
+at the origin (a bottle, a can), holds it and lifts it. Standard library only.
+
+    gears grasp --kind bottle --size 0.2 --count 0 -o my/bottle.npz      # writes my/bottle.obj
+    python3 examples/reach_task.py my/bottle.obj -o my/task.json
+    gears synthesize my/task.json -o my/hand.npz --glb my/hand.glb
+    gears view my/hand.glb
+
+The task's keys (docs: README "Your own scene"; DESIGN §3-4): fps, side, obj_mesh (relative to
+the JSON file), and per frame obj_transl, obj_orient, wrist_pos, wrist_orient, in metres and
+axis-angle, world z up. The hand's own rest frame has the fingers along -x, the thumb along +z
+and the palm facing -y; here the wrist is turned by 180 degrees about z, so the palm faces +y
+(the object), the fingers point along +x and the thumb up.
+"""
+import argparse
+import json
+import math
+import os
+
+
+def smoothstep(s):
+    s = min(max(s, 0.0), 1.0)
+    return s * s * (3 - 2 * s)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("mesh", help="the object's mesh (metres, standing upright on z = 0 at the origin)")
+    ap.add_argument("-o", "--output", required=True, help="task .json to write")
+    ap.add_argument("--radius", type=float, default=0.025,
+                    help="the object's radius at grasp height, m (the palm stops 1.5 cm from it)")
+    ap.add_argument("--height", type=float, default=0.08, help="grasp height above the table, m")
+    ap.add_argument("--frames", type=int, default=60, help="frames at 30 fps (reach 2/3, then lift)")
+    a = ap.parse_args()
+    if a.frames < 10:
+        ap.error("--frames must be at least 10")
+
+    T, fps = a.frames, 30.0
+    reach_end, lift = int(round(0.6 * T)), 0.10
+    # Held: the knuckles beside the object (the wrist 11 cm behind its axis along the fingers)
+    # and the palm 1.5 cm from its surface, so the fingers can wrap around it.
+    wrist_held = [-0.11, -(a.radius + 0.015), a.height]
+    back = 0.25                                           # the reach starts 25 cm back along -y
+    task = {"fps": fps, "side": "right",
+            "obj_mesh": os.path.relpath(os.path.abspath(a.mesh),
+                                        os.path.dirname(os.path.abspath(a.output))),
+            "obj_transl": [], "obj_orient": [], "wrist_pos": [], "wrist_orient": []}
+    for t in range(T):
+        approach = 1.0 - smoothstep(t / reach_end)
+        up = lift * smoothstep((t - reach_end - 3) / max(1, T - reach_end - 6))
+        task["obj_transl"].append([0.0, 0.0, up])
+        task["obj_orient"].append([0.0, 0.0, 0.0])
+        task["wrist_pos"].append([wrist_held[0], wrist_held[1] - back * approach, wrist_held[2] + up])
+        task["wrist_orient"].append([0.0, 0.0, math.pi])
+    with open(a.output, "w") as f:
+        json.dump(task, f)
+    print(f"reach_task: wrote {a.output} ({T} frames; mesh {task['obj_mesh']})")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,66 @@
+/// @file
+/// @brief README's "Your own scene", end to end: a procedural bottle's mesh, the JSON task that
+/// examples/reach_task.py writes for it, and `gears synthesize` on that task.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include "io/io_test_util.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// At the last frame (held and lifted), each fingertip's distance to the bottle's surface: its
+// distance from the bottle's axis less the 2.5 cm radius. Prints the five distances, in m.
+const char* kTipDistances = R"PY(
+import numpy as np, sys
+z = np.load(sys.argv[1])
+tips = z['joints'].reshape(-1, 21, 3)[-1, 16:21] - z['obj_transl'][-1]
+print(' '.join('%.4f' % d for d in np.hypot(tips[:, 0], tips[:, 1]) - 0.025))
+)PY";
+
+TEST(ExampleTask, TheReachTaskOfTheReadmeGraspsTheBottle) {
+  GEARS_REQUIRE_NUMPY();
+  const fs::path src(GEARS_SOURCE_DIR);
+  if (!fs::exists(src / "assets" / "models" / "gears-cpu-small.ckpt"))
+    GTEST_SKIP() << "no shipped model";
+  const gears::test::ScratchDir dir;
+  const std::string cli = "'" + std::string(GEARS_CLI) + "' ";
+  const auto run = [&](const std::string& cmd) {
+    const gears::test::CliRun r = gears::test::run_captured(dir, cmd);
+    EXPECT_EQ(r.code, 0) << cmd << "\n" << r.out << r.err;
+    return r;
+  };
+  run(cli + "grasp --kind bottle --size 0.2 --count 0 -o '" + dir.file("bottle.npz") + "'");
+  run("/usr/bin/python3 '" + (src / "examples" / "reach_task.py").string() + "' '" +
+      dir.file("bottle.obj") + "' -o '" + dir.file("task.json") + "'");
+  const gears::test::CliRun synth =
+      run(cli + "synthesize '" + dir.file("task.json") + "' -o '" + dir.file("hand.npz") + "'");
+  ASSERT_FALSE(HasFailure());
+  // The reach starts 25 cm away, out of reach; the hand is within reach for most of the clip.
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(synth.err, m, std::regex(R"((\d+) of 60 frames out of reach)")))
+      << synth.err;
+  EXPECT_GE(std::stoi(m[1]), 1);
+  EXPECT_LE(std::stoi(m[1]), 20);
+
+  gears::test::write_text(dir.file("tips.py"), kTipDistances);
+  const gears::test::CliRun tips =
+      run("/usr/bin/python3 '" + dir.file("tips.py") + "' '" + dir.file("hand.npz") + "'");
+  std::istringstream in(tips.out);
+  int near = 0;
+  for (int f = 0; f < 5; ++f) {
+    double d = 1;
+    ASSERT_TRUE(in >> d) << tips.out;
+    EXPECT_GT(d, -0.005) << "fingertip " << f << " inside the bottle";
+    EXPECT_LT(d, 0.04) << "fingertip " << f << " far from the bottle";
+    near += d < 0.025;
+  }
+  EXPECT_GE(near, 3) << tips.out;  // a wrap: most fingertips on or near the surface
+}
+
+}  // namespace
