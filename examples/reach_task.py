@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""A synthesis task of your own, as JSON: a right hand reaches for an upright object standing
-at the origin (a bottle, a can), holds it and lifts it. Standard library only.
+"""A synthesis task of your own, as JSON: a right (or left) hand reaches for an upright object
+standing at the origin (a bottle, a can), holds it and lifts it. Standard library only.
 
     gears grasp --kind bottle --size 0.2 --count 0 -o my/bottle.npz      # writes my/bottle.obj
     python3 examples/reach_task.py my/bottle.obj -o my/task.json
@@ -32,6 +32,8 @@ def main():
                     help="the object's radius at grasp height, m (the palm stops 1.5 cm from it)")
     ap.add_argument("--height", type=float, default=0.08, help="grasp height above the table, m")
     ap.add_argument("--frames", type=int, default=60, help="frames at 30 fps (reach 2/3, then lift)")
+    ap.add_argument("--side", choices=["right", "left"], default="right",
+                    help="which hand (a left hand is the right one mirrored in x)")
     a = ap.parse_args()
     if a.frames < 10:
         ap.error("--frames must be at least 10")
@@ -42,7 +44,10 @@ def main():
     # and the palm 1.5 cm from its surface, so the fingers can wrap around it.
     wrist_held = [-0.11, -(a.radius + 0.015), a.height]
     back = 0.25                                           # the reach starts 25 cm back along -y
-    task = {"fps": fps, "side": "right",
+    # A left hand mirrors the right one in x: positions (x, y, z) -> (-x, y, z), rotations
+    # R -> M R M with M = diag(-1, 1, 1), i.e. axis-angle (x, y, z) -> (x, -y, -z) (DESIGN §3).
+    mx = -1.0 if a.side == "left" else 1.0
+    task = {"fps": fps, "side": a.side,
             "obj_mesh": os.path.relpath(os.path.abspath(a.mesh),
                                         os.path.dirname(os.path.abspath(a.output))),
             "obj_transl": [], "obj_orient": [], "wrist_pos": [], "wrist_orient": []}
@@ -51,11 +56,12 @@ def main():
         up = lift * smoothstep((t - reach_end - 3) / max(1, T - reach_end - 6))
         task["obj_transl"].append([0.0, 0.0, up])
         task["obj_orient"].append([0.0, 0.0, 0.0])
-        task["wrist_pos"].append([wrist_held[0], wrist_held[1] - back * approach, wrist_held[2] + up])
-        task["wrist_orient"].append([0.0, 0.0, math.pi])
+        task["wrist_pos"].append(
+            [mx * wrist_held[0], wrist_held[1] - back * approach, wrist_held[2] + up])
+        task["wrist_orient"].append([0.0, 0.0, mx * math.pi])
     with open(a.output, "w") as f:
         json.dump(task, f)
-    print(f"reach_task: wrote {a.output} ({T} frames; mesh {task['obj_mesh']})")
+    print(f"reach_task: wrote {a.output} ({T} frames, {a.side} hand; mesh {task['obj_mesh']})")
 
 
 if __name__ == "__main__":
