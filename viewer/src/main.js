@@ -29,8 +29,24 @@ scene.add(new THREE.HemisphereLight(0xffffff, 0x8a8a80, 1.6));
 const sun = new THREE.DirectionalLight(0xffffff, 1.8);
 sun.position.set(1, 2, 1.5);
 scene.add(sun);
-const grid = new THREE.GridHelper(2, 40, 0xbbbbbb, 0xdddddd);
+/// The floor: 5 cm squares (a sense of scale), remade under the content by placeGrid().
+const kGridSpacing = 0.05;
+let grid = new THREE.GridHelper(2, 2 / kGridSpacing, 0xbbbbbb, 0xdddddd);
 scene.add(grid);
+
+/// A square of grid under the content, centred below it and 3 content radii wide: it ends
+/// before it reaches under the camera (about 2.5 radii out), since a line that passes behind
+/// the camera is dropped by the software renderer of headless pictures.
+function placeGrid(center, radius, floorY) {
+  const cells = Math.max(4, 2 * Math.ceil((1.5 * radius) / kGridSpacing));
+  scene.remove(grid);
+  grid.geometry.dispose();
+  grid = new THREE.GridHelper(cells * kGridSpacing, cells, 0xbbbbbb, 0xdddddd);
+  // On a whole cell, so that the lines stay at multiples of 5 cm in the world.
+  const snap = (v) => Math.round(v / kGridSpacing) * kGridSpacing;
+  grid.position.set(snap(center.x), floorY, snap(center.z));
+  scene.add(grid);
+}
 
 const camera = new THREE.PerspectiveCamera(40, window.innerWidth / window.innerHeight, 0.005, 50);
 camera.position.set(0.4, 0.4, 0.6);
@@ -345,8 +361,7 @@ function frameCamera() {
   camera.updateProjectionMatrix();
   controls.target.copy(center);
   controls.update();
-  grid.position.y = box.min.y;
-  grid.scale.setScalar(Math.max(1, radius * 4));
+  placeGrid(center, radius, box.min.y);
 }
 
 function showError(text) {
