@@ -35,8 +35,8 @@ let grid = new THREE.GridHelper(2, 2 / kGridSpacing, 0xbbbbbb, 0xdddddd);
 scene.add(grid);
 
 /// A square of grid under the content, centred below it and 3 content radii wide: it ends
-/// before it reaches under the camera (about 2.5 radii out), since a line that passes behind
-/// the camera is dropped by the software renderer of headless pictures.
+/// before it reaches under the camera (about 2.5 radii out): headless pictures (the software
+/// renderer) left out the lines of a larger grid that ran under the camera.
 function placeGrid(center, radius, floorY) {
   const cells = Math.max(4, 2 * Math.ceil((1.5 * radius) / kGridSpacing));
   scene.remove(grid);
