@@ -7,7 +7,6 @@
 #include "commands.hpp"
 #include "export_glb.hpp"
 #include "gears/core/error.hpp"
-#include "gears/core/log.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/io/sequence_io.hpp"
 #include "gears/synth/synthesize.hpp"
@@ -63,9 +62,7 @@ void run(const SynthesizeArgs& a) {
     std::fflush(stdout);  // the line above before the export's log
     GlbExportOptions g;
     g.hand_path = a.hand;
-    if (!out.has_hand_pose() && out.verts.rows() == 0)
-      log_warn("synthesize: --no-fit gives joints only; the .glb shows them without a hand mesh");
-    export_sequence_glb(a.out, a.glb, g);
+    export_sequence_glb(a.out, a.glb, g);  // warns itself when --no-fit left no hand mesh
   }
 }
 

@@ -274,6 +274,19 @@ function buildToggles() {
   }
 }
 
+/// World-space boxes of the content's meshes at the current frame (with the frame's vertices,
+/// not the base geometry's), the empty ones left out.
+function meshBoxes() {
+  state.root.updateMatrixWorld(true);
+  const boxes = [];
+  state.root.traverse((o) => {
+    if (!o.isMesh) return;
+    const b = new THREE.Box3().setFromObject(o, true);  // true: from the vertices
+    if (!b.isEmpty()) boxes.push(b);
+  });
+  return boxes;
+}
+
 /// The eight corners of a box, as new vectors.
 function boxCorners(box) {
   const corners = [];
@@ -340,14 +353,10 @@ function frameCamera() {
   const centres = [];
   for (const k of [0, Math.floor((state.numFrames - 1) / 2), state.numFrames - 1]) {
     applyTime(k / state.fps);
-    state.root.updateMatrixWorld(true);
-    state.root.traverse((o) => {
-      if (!o.isMesh) return;
-      const b = new THREE.Box3().setFromObject(o, true);  // true: with the morph targets
-      if (b.isEmpty()) return;
+    for (const b of meshBoxes()) {
       box.union(b);
       centres.push(b.getCenter(new THREE.Vector3()));
-    });
+    }
   }
   applyTime(0);
   if (box.isEmpty()) return;
@@ -492,19 +501,15 @@ const hook = {
   /// meshes' box corners in normalised device coordinates, {min: [x, y], max: [x, y]} (in view
   /// while within [−1, 1]).
   screenRect() {
-    state.root.updateMatrixWorld(true);
     camera.updateMatrixWorld(true);
     const rect = { min: [Infinity, Infinity], max: [-Infinity, -Infinity] };
-    state.root.traverse((o) => {
-      if (!o.isMesh) return;
-      const b = new THREE.Box3().setFromObject(o, true);
-      if (b.isEmpty()) return;
+    for (const b of meshBoxes()) {
       for (const p of boxCorners(b)) {
         p.project(camera);
         rect.min = [Math.min(rect.min[0], p.x), Math.min(rect.min[1], p.y)];
         rect.max = [Math.max(rect.max[0], p.x), Math.max(rect.max[1], p.y)];
       }
-    });
+    }
     return rect;
   },
   /// World-space bounding box of a hand at the current frame: {min: [x,y,z], max: [x,y,z]}.
