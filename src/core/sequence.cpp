@@ -64,4 +64,16 @@ void Sequence::validate(const std::string& where) const {
               ": key 'obj_verts' is present but 'obj_faces' is empty");
 }
 
+Sequence task_of(const Sequence& clip, bool keep_shape) {
+  Sequence s = clip;
+  if (!keep_shape) s.hand_betas.resize(0);
+  s.hand_orient.resize(0, 3);
+  s.hand_pose.resize(0, 45);
+  s.hand_transl.resize(0, 3);
+  s.joints.resize(0, 63);
+  s.joints_init.resize(0, 63);
+  s.verts.resize(0, 0);
+  return s;
+}
+
 }  // namespace gears

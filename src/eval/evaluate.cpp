@@ -216,18 +216,6 @@ HandMotion clip_motion(const Sequence& clip, const HandModel& hand) {
   return m;
 }
 
-Sequence task_of(const Sequence& clip, bool keep_shape) {
-  Sequence s = clip;
-  if (!keep_shape) s.hand_betas.resize(0);
-  s.hand_orient.resize(0, 3);
-  s.hand_pose.resize(0, 45);
-  s.hand_transl.resize(0, 3);
-  s.joints.resize(0, 63);
-  s.joints_init.resize(0, 63);
-  s.verts.resize(0, 0);
-  return s;
-}
-
 EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
                             const std::vector<MethodGroup>& groups,
                             const DatasetEvalOptions& options) {

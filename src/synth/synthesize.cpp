@@ -125,7 +125,9 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
              " frames out of reach use the relaxed hand");
   }
 
-  Sequence out = task;
+  // The task's own hand motion, if it has one (a dataset clip), is not the result: the output
+  // carries the synthesized joints, and hand parameters only when fitted.
+  Sequence out = task_of(task, /*keep_shape=*/true);
   out.joints = refined;
   out.joints_init = initial;
   synth_detail::fit_and_finish(scene, wrist, object, 0, options,

@@ -92,6 +92,29 @@ TEST(Synthesize, LeftHandIsTheMirrorOfTheRight) {
   EXPECT_LT((back - r.joints).cwiseAbs().maxCoeff(), 1e-4f);
 }
 
+TEST(Synthesize, WithoutFittingTheTasksOwnHandIsNotPassedOn) {
+  Checkpoint ck = test::tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  // A task that carries a hand motion of its own, as a dataset clip does.
+  Sequence task = test::task(12);
+  const int T = task.num_frames();
+  task.hand_betas = Eigen::VectorXf::Zero(hand.num_betas());
+  task.hand_orient = Points::Zero(T, 3);
+  task.hand_pose = MatrixXfR::Constant(T, 45, 0.2f);
+  task.hand_transl = Points::Zero(T, 3);
+  task.verts = MatrixXfR::Zero(T, 3 * hand.num_verts());
+  SynthesisOptions o;
+  o.fit = false;
+  const Sequence out = synthesize(task, icosphere(0.04f, 3), ck, hand, o);
+  EXPECT_FALSE(out.has_hand_pose());
+  EXPECT_EQ(out.hand_orient.rows(), 0);
+  EXPECT_EQ(out.hand_transl.rows(), 0);
+  EXPECT_EQ(out.verts.rows(), 0);
+  EXPECT_EQ(out.hand_betas.size(), hand.num_betas());  // the known shape is an input: kept
+  EXPECT_EQ(out.joints.rows(), T);
+  EXPECT_NO_THROW(out.validate("synthesized"));
+}
+
 TEST(Synthesize, FittingKeepsTheWristOrientationOfALeftHand) {
   Checkpoint ck = test::tiny_model();
   const HandModel right = load_hand_or_default("", "right");

@@ -54,4 +54,8 @@ struct Sequence {
   void validate(const std::string& where) const;
 };
 
+/// The inputs of a clip: the clip without its hand motion (hand_orient, hand_pose,
+/// hand_transl, joints, joints_init, verts), and without hand_betas unless `keep_shape`.
+Sequence task_of(const Sequence& clip, bool keep_shape = false);
+
 }  // namespace gears

@@ -164,9 +164,6 @@ Sequence right_handed(const Sequence& clip, const HandModel& right);
 /// posed from its parameters (hand_betas, hand_orient, hand_pose, hand_transl).
 HandMotion clip_motion(const Sequence& clip, const HandModel& hand);
 
-/// The inputs of a clip: the clip without hand keys, except hand_betas when `keep_shape`.
-Sequence task_of(const Sequence& clip, bool keep_shape = false);
-
 /// Evaluates every group on the first max_sequences clips of the split: each clip is made
 /// right-handed (metrics do not change under mirroring), its object loaded once per object,
 /// every method predicts from the clip's inputs and is measured against the clip's hand.
