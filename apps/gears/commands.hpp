@@ -36,6 +36,11 @@ void add_registered_commands(CLI::App& app);
 /// says in the help which fits get it.
 void add_penetration_options(CLI::App* cmd, float& weight, int& vertices, const std::string& fits);
 
+/// A check for an output file option, run when the command line is parsed, before any work:
+/// the file's folder must exist, and its name must end in one of `extensions` (none: any).
+/// Without it a command could run for minutes and then fail to write its result.
+CLI::Validator output_file(std::vector<std::string> extensions = {});
+
 }  // namespace gears::cli
 
 #define GEARS_CLI_CONCAT_(a, b) a##b

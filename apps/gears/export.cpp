@@ -197,7 +197,7 @@ void add_export_command(CLI::App& app) {
   static GlbExportOptions o;
   static bool no_joints = false, no_figures = false;
   cmd->add_option("SEQUENCE", seq_path, "sequence .npz (DESIGN §4)")->required();
-  cmd->add_option("-o,--output", out, ".glb to write")->required();
+  cmd->add_option("-o,--output", out, ".glb to write")->required()->check(output_file({".glb"}));
   cmd->add_option("--hand", o.hand_path,
                   "hand model .npz (default: the open hand of the sequence's side)");
   cmd->add_option("--compare", o.compare_path,

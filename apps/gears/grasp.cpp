@@ -44,7 +44,8 @@ void add_grasp_command(CLI::App& app) {
                   "(K,3), pose (K,45), transl (K,3), obj_mesh, object, side, penetration_depth "
                   "(K) m, intersection_volume (K) m³, contact_fingers (K) bits thumb..pinky, "
                   "stability (K), type (K) power/precision")
-      ->required();
+      ->required()
+      ->check(output_file({".npz"}));
   cmd->add_option("--count", count,
                   "grasps wanted (default 32); 0 with --kind writes the object's mesh alone "
                   "(<output>.obj, no npz), e.g. to pair it with a grasp file made elsewhere")
@@ -64,8 +65,6 @@ void add_grasp_command(CLI::App& app) {
                   "the object's extent / 32 within 2.5-5 mm; finer for thin walls)");
   cmd->callback([] {
     namespace fs = std::filesystem;
-    GEARS_CHECK(fs::path(output).extension() == ".npz", "grasp: output '", output,
-                "' must end in .npz");
     GEARS_CHECK(mesh_path.empty() != kind.empty(),
                 "grasp: give either a MESH file or --kind NAME (a procedural object)");
     GEARS_CHECK(betas_std >= 0, "grasp: --betas-std must be ≥ 0, got ", betas_std);

@@ -24,7 +24,9 @@ void add_hand_fit_command(CLI::App& hand) {
   cmd->add_option("JOINTS", input, "npz with key 'joints' (T,21,3) or (21,3); other keys are kept")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("-o,--output", output, "output npz (input keys + hand_* keys)")->required();
+  cmd->add_option("-o,--output", output, "output npz (input keys + hand_* keys)")
+      ->required()
+      ->check(output_file({".npz"}));
   cmd->add_option("--hand", hand_path, "hand file (default: the open hand of the side)");
   cmd->add_option("--side", side, "right or left (default: the file's 'side' key, else right)")
       ->check(CLI::IsMember({"right", "left"}));

@@ -20,7 +20,9 @@ void add_hand_make_command(CLI::App& hand) {
   cmd->add_option("--side", options.side, "right or left (the mirror image)")
       ->check(CLI::IsMember({"right", "left"}))
       ->capture_default_str();
-  cmd->add_option("-o,--output", output, "output hand file (.npz, DESIGN §4)")->required();
+  cmd->add_option("-o,--output", output, "output hand file (.npz, DESIGN §4)")
+      ->required()
+      ->check(output_file({".npz"}));
   cmd->add_option("--vertices", options.target_vertices, "vertex budget, 1000–3000")
       ->capture_default_str();
   cmd->add_option("--hand-length", options.hand_length,

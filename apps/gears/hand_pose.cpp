@@ -38,7 +38,8 @@ void add_hand_pose_command(CLI::App& hand) {
       ->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", output,
                   "out.npz (verts (T,V,3), joints (T,21,3)) or out.obj / out.ply (one frame)")
-      ->required();
+      ->required()
+      ->check(output_file({".npz", ".obj", ".ply"}));
   cmd->add_option("--hand", hand_path, "hand file (default: the open hand of the side)");
   cmd->add_option("--side", side, "right or left (default: the file's 'side' key, else right)")
       ->check(CLI::IsMember({"right", "left"}));
@@ -65,8 +66,6 @@ void add_hand_pose_command(CLI::App& hand) {
 
     const std::string ext = std::filesystem::path(output).extension().string();
     const bool mesh = ext == ".obj" || ext == ".ply";
-    GEARS_CHECK(mesh || ext == ".npz", "hand pose: output '", output,
-                "' must end in .npz, .obj or .ply");
     GEARS_CHECK(frame < T, "hand pose: --frame ", frame, " but ", input, " has ", T, " frames");
     const int first = frame >= 0 ? frame : 0;
     const int count = (frame >= 0 || mesh) ? 1 : T;

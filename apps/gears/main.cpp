@@ -27,7 +27,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; a bad command line exits 2, like bad input below (CLI11's own
+    // codes, 105 for a failed check and so on, would tell a script nothing more).
+    return app.exit(e) == 0 ? 0 : 2;
   } catch (const gears::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

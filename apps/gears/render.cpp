@@ -44,7 +44,8 @@ void add_render_command(CLI::App& app) {
   static std::string file, out, frames = "0", size = "960x720";
   cmd->add_option("FILE", file, ".glb written by `gears export`")->required();
   cmd->add_option("-o,--output", out, "PNG to write; several frames make one horizontal strip")
-      ->required();
+      ->required()
+      ->check(output_file({".png"}));
   cmd->add_option("--frames", frames, "comma-separated frame numbers")->capture_default_str();
   cmd->add_option("--size", size, "WIDTHxHEIGHT of each frame's picture")->capture_default_str();
   cmd->callback([] {

@@ -76,14 +76,11 @@ void add_synthesize_command(CLI::App& app) {
       ->required();
   cmd->add_option("-o,--output", a.out,
                   "Output sequence .npz (joints, joints_init, hand parameters)")
-      ->required();
+      ->required()
+      ->check(output_file({".npz"}));
   cmd->add_option("--glb", a.glb,
                   "Also write an animated .glb of the result (as gears export OUT.npz -o GLB)")
-      ->check([](const std::string& p) {
-        return p.size() > 4 && p.compare(p.size() - 4, 4, ".glb") == 0
-                   ? std::string()
-                   : "must name a .glb file, got '" + p + "'";
-      });
+      ->check(output_file({".glb"}));
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--mesh", a.mesh, "Object mesh (default: the task's obj_mesh or embedded mesh)");
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
