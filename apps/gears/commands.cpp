@@ -45,14 +45,14 @@ void add_penetration_options(CLI::App* cmd, float& weight, int& vertices, const 
 CLI::Validator output_file(std::vector<std::string> extensions) {
   std::string description = "OUTPUT";
   for (size_t i = 0; i < extensions.size(); ++i)
-    description += (i == 0 ? " (" : " or ") + extensions[i] + (i + 1 == extensions.size() ? ")" : "");
+    description +=
+        (i == 0 ? " (" : " or ") + extensions[i] + (i + 1 == extensions.size() ? ")" : "");
   return CLI::Validator(
       [extensions](std::string& path) -> std::string {
         namespace fs = std::filesystem;
         const fs::path p(path);
-        if (!extensions.empty() &&
-            std::find(extensions.begin(), extensions.end(), p.extension().string()) ==
-                extensions.end()) {
+        if (!extensions.empty() && std::find(extensions.begin(), extensions.end(),
+                                             p.extension().string()) == extensions.end()) {
           std::string list;
           for (const std::string& e : extensions) list += (list.empty() ? "" : ", ") + e;
           return "'" + path + "' must end in " + list;

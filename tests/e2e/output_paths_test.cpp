@@ -46,7 +46,8 @@ TEST(OutputPaths, AMissingFolderOrWrongExtensionStopsTheCommandBeforeAnyWork) {
     const gears::test::CliRun run = gears::test::run_gears_cli(dir, with_output(c.args, missing));
     EXPECT_EQ(run.code, 2) << c.args << '\n' << run.err;
     EXPECT_NE(run.err.find("no-such-folder' does not exist; create it first"), std::string::npos)
-        << c.args << '\n' << run.err;
+        << c.args << '\n'
+        << run.err;
     // Refused while parsing: nothing was loaded, so nothing was logged.
     EXPECT_EQ(run.err.find("[info]"), std::string::npos) << c.args << '\n' << run.err;
     EXPECT_EQ(run.out, "") << c.args;
