@@ -20,7 +20,7 @@ namespace gears::cli {
 namespace {
 
 struct EvalArgs {
-  std::string model, data, split = "test", out, hand, device;
+  std::string model, data, split = "test", out, hand, device, retrieval_data;
   bool baselines = false, no_truth = false, no_progress = false, unknown_shape = false,
        fit_wrist_orientation = false;
   std::vector<std::string> ablations;
@@ -54,7 +54,7 @@ std::string ablation_name(const std::string& given, const std::string& file) {
 void run(const EvalArgs& a) {
   const Dataset dataset = Dataset::open(a.data);
   GEARS_CHECK(!dataset.sequences(a.split).empty(), "eval: dataset ", a.data,
-              " has no sequences in split '", a.split, "' (splits: train, val, test)");
+              " has no sequences in split '", a.split, "' (splits: train, val, test, all)");
   const HandModel hand = dataset_right_hand(dataset, a.hand);
   const std::optional<std::string> device =
       a.device.empty() ? std::nullopt : std::optional<std::string>(a.device);
@@ -86,6 +86,7 @@ void run(const EvalArgs& a) {
       "full model (" + fs::path(model_file).filename().string() + "): synthesis with hand fitting",
       mo));
   std::unique_ptr<NearestNeighbourRetrieval> retrieval;
+  std::optional<Dataset> retrieval_dataset;
   if (a.baselines) {
     groups.push_back(relaxed_hand_method(hand));
     RetrievalOptions ro;
@@ -94,7 +95,9 @@ void run(const EvalArgs& a) {
     ro.max_sequences = a.retrieval_max;
     ro.seed = a.seed;
     ro.progress = !a.no_progress;
-    retrieval = std::make_unique<NearestNeighbourRetrieval>(dataset, "train", hand, ro);
+    if (!a.retrieval_data.empty()) retrieval_dataset = Dataset::open(a.retrieval_data);
+    retrieval = std::make_unique<NearestNeighbourRetrieval>(
+        retrieval_dataset ? *retrieval_dataset : dataset, "train", hand, ro);
     groups.push_back(retrieval_method(*retrieval));
   }
   for (const std::string& given : a.ablations) {
@@ -143,7 +146,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--model", a.model,
                   "Checkpoint or training run folder (default: the shipped model)");
   cmd->add_option("--data", a.data, "Dataset folder (gears make-data)")->required();
-  cmd->add_option("--split", a.split, "Split to evaluate: train, val or test")
+  cmd->add_option("--split", a.split,
+                  "Split to evaluate: train, val, test, or all (every clip, e.g. of objects "
+                  "that are all new to the model)")
       ->capture_default_str();
   cmd->add_option("-o,--output", a.out, "Report folder (report.md, report.csv, report.json)")
       ->required();
@@ -163,6 +168,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--retrieval-frame-step", a.retrieval_step,
                   "Every k-th training frame enters the retrieval database")
       ->capture_default_str();
+  cmd->add_option("--retrieval-data", a.retrieval_data,
+                  "Dataset whose train split is the retrieval database (default: --data's; "
+                  "e.g. the model's own training data when --data holds new objects)");
   cmd->add_option("--retrieval-max-sequences", a.retrieval_max,
                   "Only the first N training clips enter the retrieval database");
   cmd->add_option("--hand", a.hand,

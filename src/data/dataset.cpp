@@ -119,7 +119,7 @@ const DatasetEntry& Dataset::entry(int i) const {
 std::vector<int> Dataset::sequences(const std::string& split) const {
   std::vector<int> out;
   for (int i = 0; i < size(); ++i)
-    if (m_entries[static_cast<size_t>(i)].split == split) out.push_back(i);
+    if (split == "all" || m_entries[static_cast<size_t>(i)].split == split) out.push_back(i);
   return out;
 }
 

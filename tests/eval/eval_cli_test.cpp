@@ -31,7 +31,7 @@ fs::path work_dir() {
 /// each (the hand over the object's top, as in the dataset tests), 12-frame clips, both
 /// hands; each grasp has its lowest vertex 1 mm into the object. Each test makes its own
 /// folder `name` (CTest may run them in parallel processes).
-std::string tiny_dataset(const std::string& name) {
+std::string tiny_dataset(const std::string& name, uint64_t seed = 5) {
   const fs::path out = work_dir() / name;
   fs::remove_all(out);
   const std::string hand = (work_dir() / (name + "_hand.npz")).string();
@@ -40,7 +40,7 @@ std::string tiny_dataset(const std::string& name) {
   o.output = out.string();
   o.num_objects = 4;
   o.grasps_per_object = 2;
-  o.seed = 5;
+  o.seed = seed;
   o.hand = hand;
   o.object_resolution = 20;
   o.objects_per_shard = 2;
@@ -234,4 +234,47 @@ TEST(EvalCli, PenetrationTermIsTheSameForSynthesisAndJointInitNetAlone) {
   EXPECT_NE(eval("-1", work_dir() / "bad_penetration", &err),
             0);  // CLI11 rejects it before the run
   EXPECT_NE(err.find("--penetration-weight"), std::string::npos) << err;
+}
+
+TEST(EvalCli, SplitAllAndTheRetrievalDatabaseOfAnotherDataset) {
+  // --split all evaluates every clip of the dataset; --retrieval-data takes the retrieval
+  // database from another dataset's train split. Evaluated on its own train split, retrieval
+  // from the same dataset finds each frame's own hand, from another one it cannot.
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const CliInputs inputs = cli_inputs("split_all");
+  const std::string other = tiny_dataset("split_all/other", 11);
+  auto eval = [&](const std::string& args, const std::string& name) {
+    const fs::path out = work_dir() / "split_all" / name;
+    fs::remove_all(out);
+    std::string printed;
+    EXPECT_EQ(
+        run_cli("eval --model " + inputs.model + " --data " + inputs.data +
+                    " --no-progress --no-truth --frame-step 4 " + args + " -o " + out.string(),
+                &printed),
+        0)
+        << printed;
+    return parse_report_json(test::read_text(out / "report.json"), "report.json");
+  };
+  const EvalReport all = eval("--split all", "all");
+  ASSERT_FALSE(all.overall.empty());
+  const Dataset data = Dataset::open(inputs.data);
+  EXPECT_EQ(all.overall[0].sequences, data.size());
+  EXPECT_GT(all.overall[0].sequences, static_cast<int>(data.sequences("test").size()));
+
+  const std::string base = "--split train --max-sequences 2 --baselines --retrieval-frame-step 1 ";
+  const EvalReport own = eval(base, "own");
+  const EvalReport away = eval(base + "--retrieval-data " + other, "away");
+  ASSERT_EQ(own.overall.size(), 4u);  // gears, JointInitNet alone, relaxed, retrieval
+  ASSERT_EQ(away.overall.size(), 4u);
+  EXPECT_LT(own.overall[3].mpjpe, 1e-3);
+  EXPECT_GT(away.overall[3].mpjpe, 0.5);
+  EXPECT_NEAR(away.overall[0].mpjpe, own.overall[0].mpjpe, 1e-6);  // the model rows as before
+
+  std::string err;
+  EXPECT_EQ(run_cli("eval --model " + inputs.model + " --data " + inputs.data +
+                        " --baselines --retrieval-data /nonexistent/db -o " +
+                        (work_dir() / "split_all" / "bad").string(),
+                    &err),
+            2);
+  EXPECT_NE(err.find("/nonexistent/db"), std::string::npos) << err;
 }

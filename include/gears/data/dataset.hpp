@@ -80,7 +80,8 @@ class Dataset {
   int size() const { return static_cast<int>(m_entries.size()); }
   const std::vector<DatasetEntry>& entries() const { return m_entries; }
   const DatasetEntry& entry(int i) const;
-  /// Indices (into entries()) of the sequences of one split, in file order.
+  /// Indices (into entries()) of the sequences of one split, in file order; "all": every
+  /// sequence (e.g. a dataset of objects that are all new to a model).
   std::vector<int> sequences(const std::string& split) const;
   /// Absolute path of sequence i.
   std::string path(int i) const;
