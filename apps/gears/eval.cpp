@@ -63,6 +63,7 @@ void run(const EvalArgs& a) {
   std::vector<std::unique_ptr<Checkpoint>> models;
   SynthesisOptions so;
   so.write_vertices = true;
+  so.log_reach = false;
   so.seed = a.seed;
   so.fitting.hold_wrist_orientation = !a.fit_wrist_orientation;
   so.fitting.w_penetration = a.penetration_weight;

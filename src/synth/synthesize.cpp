@@ -120,7 +120,7 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   if (out_of_reach == T) {
     log_warn("synthesize: the wrist is never within " + std::to_string(options.reach) +
              " m of the object; the hand stays relaxed");
-  } else if (out_of_reach > 0) {
+  } else if (out_of_reach > 0 && options.log_reach) {
     log_info("synthesize: " + std::to_string(out_of_reach) + " of " + std::to_string(T) +
              " frames out of reach use the relaxed hand");
   }

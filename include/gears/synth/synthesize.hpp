@@ -36,6 +36,9 @@ struct SynthesisOptions {
   /// Beyond this distance (m) from the object surface a frame counts as out of reach: the
   /// hand takes its relaxed pose there instead of the network's guess.
   double reach = 0.25;
+  /// Log (info) how many frames were out of reach; eval, which synthesizes thousands of clips
+  /// beside a progress bar, turns it off.
+  bool log_reach = true;
 };
 
 /// Seconds spent per stage of the last synthesize() call.
