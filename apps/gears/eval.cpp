@@ -21,8 +21,8 @@ namespace {
 
 struct EvalArgs {
   std::string model, data, split = "test", out, hand, device, retrieval_data;
-  bool baselines = false, no_truth = false, no_progress = false, unknown_shape = false,
-       fit_wrist_orientation = false;
+  bool baselines = false, no_retrieval = false, no_truth = false, no_progress = false,
+       unknown_shape = false, fit_wrist_orientation = false;
   std::vector<std::string> ablations;
   int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1, iterative = 0;
   double voxel_pitch = 0.005;
@@ -55,6 +55,11 @@ void run(const EvalArgs& a) {
   const Dataset dataset = Dataset::open(a.data);
   GEARS_CHECK(!dataset.sequences(a.split).empty(), "eval: dataset ", a.data,
               " has no sequences in split '", a.split, "' (splits: train, val, test, all)");
+  GEARS_CHECK(!(a.split == "all" && a.baselines && !a.no_retrieval && a.retrieval_data.empty()),
+              "eval: with --split all the retrieval baseline would look up the very clips it is "
+              "evaluated on (the train split of ",
+              a.data,
+              "); give --retrieval-data DIR (e.g. the model's training data) or --no-retrieval");
   const HandModel hand = dataset_right_hand(dataset, a.hand);
   const std::optional<std::string> device =
       a.device.empty() ? std::nullopt : std::optional<std::string>(a.device);
@@ -90,16 +95,18 @@ void run(const EvalArgs& a) {
   std::optional<Dataset> retrieval_dataset;
   if (a.baselines) {
     groups.push_back(relaxed_hand_method(hand));
-    RetrievalOptions ro;
-    ro.box = models.front()->config.cube;
-    ro.frame_step = a.retrieval_step;
-    ro.max_sequences = a.retrieval_max;
-    ro.seed = a.seed;
-    ro.progress = !a.no_progress;
-    if (!a.retrieval_data.empty()) retrieval_dataset = Dataset::open(a.retrieval_data);
-    retrieval = std::make_unique<NearestNeighbourRetrieval>(
-        retrieval_dataset ? *retrieval_dataset : dataset, "train", hand, ro);
-    groups.push_back(retrieval_method(*retrieval));
+    if (!a.no_retrieval) {
+      RetrievalOptions ro;
+      ro.box = models.front()->config.cube;
+      ro.frame_step = a.retrieval_step;
+      ro.max_sequences = a.retrieval_max;
+      ro.seed = a.seed;
+      ro.progress = !a.no_progress;
+      if (!a.retrieval_data.empty()) retrieval_dataset = Dataset::open(a.retrieval_data);
+      retrieval = std::make_unique<NearestNeighbourRetrieval>(
+          retrieval_dataset ? *retrieval_dataset : dataset, "train", hand, ro);
+      groups.push_back(retrieval_method(*retrieval));
+    }
   }
   for (const std::string& given : a.ablations) {
     const std::string file = checkpoint_path(given);
@@ -169,6 +176,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--retrieval-frame-step", a.retrieval_step,
                   "Every k-th training frame enters the retrieval database")
       ->capture_default_str();
+  cmd->add_flag("--no-retrieval", a.no_retrieval,
+                "With --baselines: leave out nearest-neighbour retrieval (it needs a training "
+                "split to look frames up in)");
   cmd->add_option("--retrieval-data", a.retrieval_data,
                   "Dataset whose train split is the retrieval database (default: --data's; "
                   "e.g. the model's own training data when --data holds new objects)");

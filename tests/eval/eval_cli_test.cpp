@@ -260,6 +260,10 @@ TEST(EvalCli, SplitAllAndTheRetrievalDatabaseOfAnotherDataset) {
   const Dataset data = Dataset::open(inputs.data);
   EXPECT_EQ(all.overall[0].sequences, data.size());
   EXPECT_GT(all.overall[0].sequences, static_cast<int>(data.sequences("test").size()));
+  // With every clip evaluated, the dataset's own train split is no retrieval database.
+  const EvalReport no_db = eval("--split all --max-sequences 2 --baselines --no-retrieval", "nodb");
+  ASSERT_EQ(no_db.overall.size(), 3u);  // gears, JointInitNet alone, relaxed
+  EXPECT_EQ(no_db.overall[2].method, "relaxed hand");
 
   const std::string base = "--split train --max-sequences 2 --baselines --retrieval-frame-step 1 ";
   const EvalReport own = eval(base, "own");
@@ -277,4 +281,10 @@ TEST(EvalCli, SplitAllAndTheRetrievalDatabaseOfAnotherDataset) {
                     &err),
             2);
   EXPECT_NE(err.find("/nonexistent/db"), std::string::npos) << err;
+  EXPECT_EQ(
+      run_cli("eval --model " + inputs.model + " --data " + inputs.data +
+                  " --split all --baselines -o " + (work_dir() / "split_all" / "bad").string(),
+              &err),
+      2);
+  EXPECT_NE(err.find("--retrieval-data DIR"), std::string::npos) << err;
 }
