@@ -1,11 +1,17 @@
 #!/usr/bin/env python3
 """A synthesis task of your own, as JSON: a right (or left) hand reaches for an upright object
-standing at the origin (a bottle, a can), holds it and lifts it. Standard library only.
+(a bottle, a can), holds it and lifts it. Standard library only.
 
     gears grasp --kind bottle --size 0.2 --count 0 -o my/bottle.npz      # writes my/bottle.obj
     python3 examples/reach_task.py my/bottle.obj -o my/task.json
     gears synthesize my/task.json -o my/hand.npz --glb my/hand.glb
     gears view my/hand.glb
+
+The object stands upright (z up) on the table at the origin. From an .obj mesh the script reads
+where: it moves the mesh (obj_transl) so that its lowest point is on z = 0 and the middle of its
+cross-section at grasp height is over the origin, and takes the radius there (half its depth
+along y, the way the palm comes in). For other mesh formats give --radius; the mesh is then
+taken to stand at the origin as it is.
 
 The task's keys (docs: README "Your own scene"; DESIGN §3-4): fps, side, obj_mesh (relative to
 the JSON file), and per frame obj_transl, obj_orient, wrist_pos, wrist_orient, in metres and
@@ -24,13 +30,38 @@ def smoothstep(s):
     return s * s * (3 - 2 * s)
 
 
+def obj_vertices(path):
+    """The vertex positions of an .obj file (its 'v x y z' lines)."""
+    with open(path) as f:
+        return [tuple(map(float, line.split()[1:4])) for line in f if line.startswith("v ")]
+
+
+def placement(vertices, height):
+    """(offset, radius, height): the translation that puts the mesh's lowest point on z = 0 and
+    the middle of its cross-section at `height` (None: 40 % of its height, at most 8 cm) over
+    the origin; that cross-section's half-depth along y; the grasp height used."""
+    zmin = min(v[2] for v in vertices)
+    top = max(v[2] for v in vertices) - zmin
+    if height is None:
+        height = min(0.08, 0.4 * top)
+    if not 0 < height < top:
+        raise SystemExit(f"reach_task: --height {height} m is outside the object (0 to {top:.3f} m)")
+    band = [v for v in vertices if abs(v[2] - zmin - height) < 0.01]
+    xs, ys = [v[0] for v in band], [v[1] for v in band]
+    cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
+    return [-cx, -cy, -zmin], (max(ys) - min(ys)) / 2, height
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("mesh", help="the object's mesh (metres, standing upright on z = 0 at the origin)")
+    ap.add_argument("mesh", help="the object's mesh (metres, upright, z up)")
     ap.add_argument("-o", "--output", required=True, help="task .json to write")
-    ap.add_argument("--radius", type=float, default=0.025,
-                    help="the object's radius at grasp height, m (the palm stops 1.5 cm from it)")
-    ap.add_argument("--height", type=float, default=0.08, help="grasp height above the table, m")
+    ap.add_argument("--radius", type=float,
+                    help="the object's radius at grasp height, m (the palm stops 1.5 cm from it; "
+                         "default: read from an .obj mesh)")
+    ap.add_argument("--height", type=float,
+                    help="grasp height above the table, m (default: 40 %% of the object's height, "
+                         "at most 8 cm; 8 cm without an .obj mesh)")
     ap.add_argument("--frames", type=int, default=60, help="frames at 30 fps (reach 2/3, then lift)")
     ap.add_argument("--side", choices=["right", "left"], default="right",
                     help="which hand (a left hand is the right one mirrored in x)")
@@ -38,11 +69,19 @@ def main():
     if a.frames < 10:
         ap.error("--frames must be at least 10")
 
+    offset, radius, height = [0.0, 0.0, 0.0], a.radius, a.height
+    if a.mesh.lower().endswith(".obj"):
+        offset, mesh_radius, height = placement(obj_vertices(a.mesh), a.height)
+        radius = mesh_radius if a.radius is None else a.radius
+    elif a.radius is None:
+        ap.error("--radius is needed for a mesh that is not an .obj file")
+    height = 0.08 if height is None else height
+
     T, fps = a.frames, 30.0
     reach_end, lift = int(round(0.6 * T)), 0.10
     # Held: the knuckles beside the object (the wrist 11 cm behind its axis along the fingers)
     # and the palm 1.5 cm from its surface, so the fingers can wrap around it.
-    wrist_held = [-0.11, -(a.radius + 0.015), a.height]
+    wrist_held = [-0.11, -(radius + 0.015), height]
     back = 0.25                                           # the reach starts 25 cm back along -y
     # A left hand mirrors the right one in x: positions (x, y, z) -> (-x, y, z), rotations
     # R -> M R M with M = diag(-1, 1, 1), i.e. axis-angle (x, y, z) -> (x, -y, -z) (DESIGN §3).
@@ -54,14 +93,15 @@ def main():
     for t in range(T):
         approach = 1.0 - smoothstep(t / reach_end)
         up = lift * smoothstep((t - reach_end - 3) / max(1, T - reach_end - 6))
-        task["obj_transl"].append([0.0, 0.0, up])
+        task["obj_transl"].append([offset[0], offset[1], offset[2] + up])
         task["obj_orient"].append([0.0, 0.0, 0.0])
         task["wrist_pos"].append(
             [mx * wrist_held[0], wrist_held[1] - back * approach, wrist_held[2] + up])
         task["wrist_orient"].append([0.0, 0.0, mx * math.pi])
     with open(a.output, "w") as f:
         json.dump(task, f)
-    print(f"reach_task: wrote {a.output} ({T} frames, {a.side} hand; mesh {task['obj_mesh']})")
+    print(f"reach_task: wrote {a.output} ({T} frames, {a.side} hand; mesh {task['obj_mesh']}, "
+          f"grasped {100 * height:.1f} cm up where its radius is {100 * radius:.1f} cm)")
 
 
 if __name__ == "__main__":

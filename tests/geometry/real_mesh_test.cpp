@@ -14,27 +14,23 @@
 #include "gears/geometry/sdf_grid.hpp"
 #include "gears/geometry/triangle_mesh.hpp"
 #include "gears/geometry/voxelize.hpp"
+#include "io/io_test_util.hpp"
 
 using namespace gears;
 
 namespace {
 
-std::string shared_dir() {
-  if (const char* env = std::getenv("GEARS_SHARED_DIR")) return env;
-  return std::string(GEARS_SOURCE_DIR) + "/../shared";
-}
-
 /// The mug, or an empty mesh (and the test skips) when the shared data is absent.
 const TriangleMesh& mug() {
   static const TriangleMesh mesh = [] {
-    const std::string path = shared_dir() + "/data/ycb/025_mug/textured.obj";
-    return std::filesystem::exists(path) ? TriangleMesh::load(path) : TriangleMesh();
+    const std::string path = test::ycb_mesh("025_mug");
+    return path.empty() ? TriangleMesh() : TriangleMesh::load(path);
   }();
   return mesh;
 }
 
 #define REQUIRE_MUG() \
-  if (mug().empty()) GTEST_SKIP() << "YCB data not found under " << shared_dir()
+  if (mug().empty()) GTEST_SKIP() << "YCB data not found under " << test::shared_dir()
 
 }  // namespace
 
@@ -115,5 +111,6 @@ TEST(RealMesh, MugVoxelVolumeAndSdf) {
 }
 
 TEST(RealMesh, LoadReportsAMissingFile) {
-  EXPECT_THROW(TriangleMesh::load(shared_dir() + "/data/ycb/no_such_object/textured.obj"), Error);
+  EXPECT_THROW(TriangleMesh::load(test::shared_dir() + "/data/ycb/no_such_object/textured.obj"),
+               Error);
 }

@@ -41,6 +41,19 @@ class ScratchDir {
 };
 
 /// The message of the gears::Error that fn throws, or "" when it throws none.
+/// The project's shared folder (../shared beside the source tree, or $GEARS_SHARED_DIR).
+inline std::string shared_dir() {
+  if (const char* env = std::getenv("GEARS_SHARED_DIR")) return env;
+  return std::string(GEARS_SOURCE_DIR) + "/../shared";
+}
+
+/// The path of a YCB scan in the shared data (e.g. "025_mug"), or "" when it is not there (the
+/// caller skips).
+inline std::string ycb_mesh(const std::string& object) {
+  const std::string path = shared_dir() + "/data/ycb/" + object + "/textured.obj";
+  return std::filesystem::exists(path) ? path : std::string();
+}
+
 inline std::string error_of(const std::function<void()>& fn) {
   try {
     fn();

@@ -368,10 +368,8 @@ TEST(MeshIo, WritesObjAndPly) {
 }
 
 TEST(MeshIo, LoadsTheYcbMug) {
-  const char* env = std::getenv("GEARS_SHARED_DIR");
-  const std::string shared = env ? env : GEARS_SOURCE_DIR "/../shared";
-  const std::string path = shared + "/data/ycb/025_mug/textured.obj";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " not found";
+  const std::string path = test::ycb_mesh("025_mug");
+  if (path.empty()) GTEST_SKIP() << "YCB data not found under " << test::shared_dir();
   const MeshData m = read_mesh(path);  // its textured.mtl is missing: must still load
   const Eigen::RowVector3f extent =
       m.vertices.colwise().maxCoeff() - m.vertices.colwise().minCoeff();
