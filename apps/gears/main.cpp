@@ -2,7 +2,6 @@
 /// @brief The gears command line: subcommands are registered from their own files.
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <exception>
 
 #include "commands.hpp"
@@ -10,31 +9,10 @@
 #include "gears/core/log.hpp"
 #include "gears/core/thread_env.hpp"
 
-namespace {
-
-/// Whether the command runs the networks or an optimisation, where the quiet thread pools of
-/// core/thread_env.hpp pay for the restart they need (~0.5 s of library loading): not for
-/// --help, --version and the commands that only read, write or show files.
-bool needs_quiet_thread_pools(int argc, char** argv) {
-  const char* command = nullptr;
-  for (int i = 1; i < argc; ++i) {
-    const char* arg = argv[i];
-    if (std::strcmp(arg, "-h") == 0 || std::strcmp(arg, "--help") == 0 ||
-        std::strcmp(arg, "--version") == 0)
-      return false;
-    if (command == nullptr && arg[0] != '-') command = arg;
-  }
-  if (command == nullptr) return false;
-  for (const char* light : {"info", "export", "render", "view"})
-    if (std::strcmp(command, light) == 0) return false;
-  return true;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
-  if (needs_quiet_thread_pools(argc, argv))
-    gears::restart_with_quiet_thread_pools(argv);  // core/thread_env.hpp says why
+  // Run through the `gears` launcher the environment is set already and this does nothing;
+  // run directly, the program restarts once with it (core/thread_env.hpp says why).
+  gears::restart_with_quiet_thread_pools(argv);
   CLI::App app{"gears: local geometry-aware hand-object interaction synthesis (GEARS, CVPR 2024)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "gears 0.1.0");

@@ -1,5 +1,5 @@
 /// @file
-/// @brief restart_with_quiet_thread_pools.
+/// @brief set_quiet_thread_pool_environment, restart_with_quiet_thread_pools.
 #include "gears/core/thread_env.hpp"
 
 #include <unistd.h>
@@ -8,7 +8,7 @@
 
 namespace gears {
 
-void restart_with_quiet_thread_pools(char** argv) {
+bool set_quiet_thread_pool_environment() {
   bool changed = false;
   // GOMP_SPINCOUNT is libgomp's finer knob; a caller who set it chose a policy already.
   if (std::getenv("OMP_WAIT_POLICY") == nullptr && std::getenv("GOMP_SPINCOUNT") == nullptr) {
@@ -19,7 +19,12 @@ void restart_with_quiet_thread_pools(char** argv) {
     ::setenv("OPENBLAS_NUM_THREADS", "1", 1);
     changed = true;
   }
-  if (changed) ::execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
+  return changed;
+}
+
+void restart_with_quiet_thread_pools(char** argv) {
+  if (set_quiet_thread_pool_environment())
+    ::execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
 }
 
 }  // namespace gears

@@ -40,7 +40,6 @@ class ScratchDir {
   std::filesystem::path m_path;
 };
 
-/// The message of the gears::Error that fn throws, or "" when it throws none.
 /// The project's shared folder (../shared beside the source tree, or $GEARS_SHARED_DIR).
 inline std::string shared_dir() {
   if (const char* env = std::getenv("GEARS_SHARED_DIR")) return env;
@@ -54,6 +53,7 @@ inline std::string ycb_mesh(const std::string& object) {
   return std::filesystem::exists(path) ? path : std::string();
 }
 
+/// The message of the gears::Error that fn throws, or "" when it throws none.
 inline std::string error_of(const std::function<void()>& fn) {
   try {
     fn();

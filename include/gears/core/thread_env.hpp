@@ -1,9 +1,15 @@
 /// @file
 /// @brief Start-up settings of the thread pools LibTorch brings (OpenMP, OpenBLAS), which are
-/// read once when the libraries load: set them, then restart the program once.
+/// read once when the libraries load: set them, then restart the program once (or have the
+/// `gears` launcher set them before it starts the program, apps/gears/launcher).
 #pragma once
 
 namespace gears {
+
+/// Unless the caller chose otherwise, sets OMP_WAIT_POLICY=PASSIVE and OPENBLAS_NUM_THREADS=1 in
+/// this process's environment (why: restart_with_quiet_thread_pools). Returns whether it
+/// changed anything. Has no effect on libraries already loaded.
+bool set_quiet_thread_pool_environment();
 
 /// Unless the caller chose otherwise, sets OMP_WAIT_POLICY=PASSIVE and OPENBLAS_NUM_THREADS=1
 /// and re-executes /proc/self/exe with `argv` (once; returns when nothing needed changing, or
