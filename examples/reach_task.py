@@ -42,6 +42,9 @@ def placement(vertices, height):
     the origin; that cross-section's half-depth along y; the grasp height used."""
     zmin = min(v[2] for v in vertices)
     top = max(v[2] for v in vertices) - zmin
+    if not 0.01 <= top <= 2.0:
+        raise SystemExit(f"reach_task: the mesh is {top:g} units tall; gears works in metres and "
+                         "objects a hand grasps are 1 cm to 2 m tall: convert the mesh to metres")
     if height is None:
         height = min(0.08, 0.4 * top)
     if not 0 < height < top:

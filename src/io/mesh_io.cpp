@@ -260,11 +260,15 @@ MeshData read_mesh(const std::string& path, LengthUnit unit) {
   std::ostringstream size;
   size << largest;
   if (largest > 2.0) {
-    warn(&m, path + ": the mesh is " + size.str() + " m across, read as " + unit_name(unit) +
-                 "; if the file is in smaller units, pass --unit cm or --unit mm");
+    warn(&m,
+         path + ": the mesh is " + size.str() + " m across, read as " + unit_name(unit) +
+             "; if the file is in smaller units, give the unit (--unit cm or mm of gears grasp, "
+             "make-data and info) or convert the mesh to metres");
   } else if (largest < 0.005) {
-    warn(&m, path + ": the mesh is only " + size.str() + " m across, read as " + unit_name(unit) +
-                 "; if the file is in larger units, pass the right --unit");
+    warn(&m,
+         path + ": the mesh is only " + size.str() + " m across, read as " + unit_name(unit) +
+             "; if the file is in larger units, give the unit (--unit of gears grasp, make-data "
+             "and info) or convert the mesh to metres");
   }
   return m;
 }
