@@ -21,6 +21,7 @@ namespace {
 
 struct EvalArgs {
   std::string model, data, split = "test", out, hand, device, retrieval_data;
+  std::string command_line;  ///< every option's value (the journal's key)
   bool baselines = false, no_retrieval = false, no_truth = false, no_progress = false,
        unknown_shape = false, fit_wrist_orientation = false;
   std::vector<std::string> ablations;
@@ -139,8 +140,14 @@ void run(const EvalArgs& a) {
   eo.metrics.frame_step = a.frame_step;
   eo.metrics.voxel_pitch = a.voxel_pitch;
   eo.metrics.seed = a.seed;
+  // A killed run continues from the journal: same options and the same checkpoint files.
+  fs::create_directories(a.out);
+  eo.journal = (fs::path(a.out) / "journal.jsonl").string();
+  eo.journal_key = a.command_line;
+  for (const std::unique_ptr<Checkpoint>& m : models) eo.journal_key += "\n" + m->meta.dump();
   const EvalReport report = evaluate_dataset(dataset, hand, groups, eo);
   write_report(a.out, report);
+  fs::remove(eo.journal);
   std::cout << overall_table_markdown(report) << "\n"
             << "The last row is the paper's Table 1 figure for GEARS on GRAB, not measured here.\n"
             << "wrote " << (fs::path(a.out) / "report.md").string()
@@ -198,7 +205,11 @@ void add_eval_command(CLI::App& app) {
   add_penetration_options(cmd, a.penetration_weight, a.penetration_vertices,
                           "the fits of the full model and JointInitNet alone");
   cmd->add_flag("--no-progress", a.no_progress, "No progress bars");
-  cmd->callback([] { run(a); });
+  cmd->callback([cmd] {
+    // The journal's key: every option's value, as a config file would hold them.
+    a.command_line = cmd->config_to_str(true, false);
+    run(a);
+  });
 }
 
 }  // namespace

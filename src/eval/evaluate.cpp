@@ -13,7 +13,9 @@
 #include "gears/core/progress.hpp"
 #include "gears/data/grasp_quality.hpp"
 #include "gears/data/mirror.hpp"
+#include "gears/eval/journal.hpp"
 #include "gears/eval/metrics.hpp"
+#include "gears/eval/report.hpp"
 #include "gears/geometry/voxelize.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/hand/fit_hand.hpp"
@@ -236,6 +238,17 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
     report.methods.push_back({"ground truth", "the data's own hands (PD/IV/contact of the data)"});
   for (const MethodGroup& g : groups)
     for (const MethodInfo& m : g.methods) report.methods.push_back(m);
+  std::unique_ptr<EvalJournal> journal;
+  if (!options.journal.empty()) {
+    // The run's identity: the report's header (dataset, split, options, methods), the clips
+    // taken and the caller's key.
+    journal = std::make_unique<EvalJournal>(options.journal, report_json(report) + " first " +
+                                                                 std::to_string(ids.size()) +
+                                                                 " clips; " + options.journal_key);
+    if (journal->size() > 0)
+      log_info("eval: continuing a killed run: " + std::to_string(journal->size()) + " of " +
+               std::to_string(ids.size()) + " clips done (" + options.journal + ")");
+  }
 
   // Objects are shared by many clips: load each once (per side, as left clips are mirrored).
   std::map<std::string, std::unique_ptr<EvalObject>> objects;
@@ -244,6 +257,11 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
     bar = std::make_unique<ProgressBar>(static_cast<int64_t>(ids.size()), "eval", "seq");
   for (int id : ids) {
     const DatasetEntry& entry = dataset.entry(id);
+    if (const std::vector<SequenceMetrics>* done = journal ? journal->done(entry.file) : nullptr) {
+      report.rows.insert(report.rows.end(), done->begin(), done->end());
+      if (bar) bar->tick();
+      continue;
+    }
     const Sequence raw = dataset.read(id);
     raw.validate(dataset.path(id));
     const Sequence clip = right_handed(raw, right_hand);
@@ -260,13 +278,14 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
     const Trajectory object_motion = clip.object_trajectory();
     const Sequence task = task_of(clip, options.known_shape);
 
+    std::vector<SequenceMetrics> rows;
     auto add_row = [&](const std::string& method, const HandMotion& pred) {
       SequenceMetrics r = measure_sequence(pred, truth, right_hand.faces, object, object_motion,
                                            options.metrics, entry.grasp_frame);
       r.method = method;
       r.sequence = entry.file;
       r.object = entry.object;
-      report.rows.push_back(r);
+      rows.push_back(r);
     };
     if (options.include_truth) add_row("ground truth", truth);
     for (const MethodGroup& g : groups) {
@@ -281,6 +300,8 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
         }
       }
     }
+    report.rows.insert(report.rows.end(), rows.begin(), rows.end());
+    if (journal) journal->add(entry.file, rows);
     if (bar) bar->tick();
   }
   if (bar) bar->finish();

@@ -395,4 +395,18 @@ void write_report(const std::string& dir, const EvalReport& report) {
   write_file_atomic((fs::path(dir) / "report.json").string(), report_json(report));
 }
 
+std::string sequence_row_json(const SequenceMetrics& row) {
+  return row_json(row).dump();
+}
+
+SequenceMetrics parse_sequence_row_json(const std::string& text, const std::string& source) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    GEARS_FAIL(source, ": not a JSON row (", e.what(), ")");
+  }
+  return row_from(j, source);
+}
+
 }  // namespace gears

@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <stdexcept>
 
 #include "data/sequence_test_util.hpp"
 #include "gears/data/make_data.hpp"
@@ -287,4 +289,46 @@ TEST(EvalCli, SplitAllAndTheRetrievalDatabaseOfAnotherDataset) {
               &err),
       2);
   EXPECT_NE(err.find("--retrieval-data DIR"), std::string::npos) << err;
+}
+
+TEST(EvalJournal, AKilledRunContinuesWhereItStoppedWithTheSameReport) {
+  const std::string data = tiny_dataset("journal");
+  const Dataset dataset = Dataset::open(data);
+  const HandModel hand = test::closed_right_hand();
+  const MethodGroup relaxed = relaxed_hand_method(hand);
+  int calls = 0, killed_at = -1;
+  const MethodGroup counted{relaxed.methods, [&](const Sequence& task, const EvalObject& object) {
+                              if (calls == killed_at) throw std::runtime_error("killed");
+                              ++calls;
+                              return relaxed.predict(task, object);
+                            }};
+  DatasetEvalOptions o;
+  o.split = "train";
+  o.max_sequences = 4;
+  o.progress = false;
+  o.metrics.frame_step = 4;
+  const EvalReport whole = evaluate_dataset(dataset, hand, {counted}, o);  // no journal
+  ASSERT_EQ(calls, 4);
+
+  o.journal = (work_dir() / "journal.jsonl").string();
+  fs::remove(o.journal);
+  calls = 0;
+  killed_at = 2;
+  EXPECT_THROW(evaluate_dataset(dataset, hand, {counted}, o), std::runtime_error);
+  { std::ofstream(o.journal, std::ios::app) << "{\"sequence\": \"torn"; }  // a kill mid-line
+  calls = 0;
+  killed_at = -1;
+  const EvalReport resumed = evaluate_dataset(dataset, hand, {counted}, o);
+  EXPECT_EQ(calls, 2);  // the two clips the killed run had not finished
+  EXPECT_EQ(report_json(resumed), report_json(whole));
+
+  // Another run (other options) does not take this one's clips.
+  o.metrics.frame_step = 2;
+  calls = 0;
+  evaluate_dataset(dataset, hand, {counted}, o);
+  EXPECT_EQ(calls, 4);
+  o.journal_key = "another model";
+  calls = 0;
+  evaluate_dataset(dataset, hand, {counted}, o);
+  EXPECT_EQ(calls, 4);
 }

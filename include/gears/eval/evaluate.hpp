@@ -140,6 +140,13 @@ struct DatasetEvalOptions {
   /// every method predicts the mean hand and fits the shape.
   bool known_shape = true;
   bool progress = true;  ///< progress bar on stderr
+  /// A file where each finished clip's rows are kept as the run goes (eval/journal.hpp): run
+  /// again after a kill, the evaluation takes the clips done from it and measures the rest.
+  /// Empty: none.
+  std::string journal;
+  /// What else tells this run from another for the journal (the CLI: its command line and the
+  /// checkpoints' sizes and times); the dataset, split, methods and options count already.
+  std::string journal_key;
 };
 
 /// The result of a dataset evaluation: every (method, sequence) row and the summaries.
