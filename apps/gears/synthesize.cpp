@@ -38,6 +38,7 @@ void run(const SynthesizeArgs& a) {
   o.window = a.window;
   o.overlap = a.overlap;
   o.seed = a.seed;
+  o.progress = true;
   o.ignore_task_shape = a.unknown_shape;
   o.fitting.w_penetration = a.penetration_weight;
   o.fitting.penetration_vertices = a.penetration_vertices;

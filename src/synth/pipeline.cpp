@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "gears/core/error.hpp"
+#include "gears/core/progress.hpp"
 #include "gears/core/rotation.hpp"
 #include "gears/data/mirror.hpp"
 #include "gears/data/sequence_synthesis.hpp"
@@ -96,9 +98,12 @@ Trajectory scene_trajectory(const Scene& scene, const Points& transl, const Poin
                                  scene.left ? mirror_axis_angles(orient) : orient, fps);
 }
 
-WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory& wrist,
-                         const Trajectory& object, const std::vector<int>& starts, int W,
-                         uint64_t seed, SynthesisTimings& times) {
+namespace {
+
+/// run_windows for the windows starting at `starts`, all in one batch, appended to `out`.
+void run_window_batch(const Scene& scene, Checkpoint& ckpt, const Trajectory& wrist,
+                      const Trajectory& object, const std::vector<int>& starts, int W,
+                      uint64_t seed, SynthesisTimings& times, WindowJoints& out) {
   const ModelConfig& config = ckpt.model->config();
   // Sensors of every window (cube + trajectory), then both network halves batched.
   auto t0 = Clock::now();
@@ -111,7 +116,6 @@ WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory&
   for (const WindowInputs& w : windows) ptrs.push_back(&w);
   times.sensors += since(t0);
 
-  WindowJoints out;
   torch::NoGradGuard no_grad;  // fitting, later, needs autograd back
   ckpt.model->eval();
   const torch::Device device = parse_device(config.device);
@@ -135,6 +139,27 @@ WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory&
     out.init.push_back(joints_to_world(init[static_cast<int64_t>(w)], windows[w].wrist));
     out.refined.push_back(joints_to_world(joints[static_cast<int64_t>(w)], windows[w].wrist));
   }
+}
+
+}  // namespace
+
+WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory& wrist,
+                         const Trajectory& object, const std::vector<int>& starts, int W,
+                         uint64_t seed, SynthesisTimings& times, bool progress) {
+  // Batches of kWindowsPerBatch windows: memory stays bounded on long tasks (all 200 windows of
+  // 3,000 frames at once took 760 MB, most of it the joint-local sensor and attention).
+  WindowJoints out;
+  std::unique_ptr<ProgressBar> bar;
+  if (progress && starts.size() > kWindowsPerBatch)
+    bar = std::make_unique<ProgressBar>(static_cast<int64_t>(starts.size()), "synthesize", "win");
+  for (size_t first = 0; first < starts.size(); first += kWindowsPerBatch) {
+    const size_t last = std::min(starts.size(), first + kWindowsPerBatch);
+    const std::vector<int> batch(starts.begin() + static_cast<std::ptrdiff_t>(first),
+                                 starts.begin() + static_cast<std::ptrdiff_t>(last));
+    run_window_batch(scene, ckpt, wrist, object, batch, W, seed, times, out);
+    if (bar) bar->tick(static_cast<int64_t>(batch.size()));
+  }
+  if (bar) bar->finish();
   return out;
 }
 

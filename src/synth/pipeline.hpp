@@ -50,9 +50,12 @@ Trajectory scene_trajectory(const Scene& scene, const Points& transl, const Poin
 struct WindowJoints {
   std::vector<MatrixXfR> init, refined;
 };
+/// Windows run through the networks together, at most (bounds memory on long tasks).
+constexpr size_t kWindowsPerBatch = 32;
+/// `progress`: a bar over the windows on stderr when they take more than one batch.
 WindowJoints run_windows(const Scene& scene, Checkpoint& ckpt, const Trajectory& wrist,
                          const Trajectory& object, const std::vector<int>& starts, int W,
-                         uint64_t seed, SynthesisTimings& times);
+                         uint64_t seed, SynthesisTimings& times, bool progress = false);
 
 /// Window length W and stride S = W − overlap of a synthesis (defaults: the model's training
 /// window, half of it shared).

@@ -105,7 +105,7 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   const synth_detail::WindowPlan plan = synth_detail::window_plan(config, options);
   const std::vector<int> starts = window_starts(T, plan.length, plan.stride);
   const synth_detail::WindowJoints windows = synth_detail::run_windows(
-      scene, ckpt, wrist, object, starts, plan.length, options.seed, times);
+      scene, ckpt, wrist, object, starts, plan.length, options.seed, times, options.progress);
 
   // Blend the windows back into one sequence, in the world frame.
   MatrixXfR refined = MatrixXfR::Zero(T, 63), initial = MatrixXfR::Zero(T, 63);

@@ -57,7 +57,9 @@ TEST(Streaming, EqualsOfflineSynthesisFrameByFrame) {
   o.fit = false;  // fitting runs per chunk when streaming: compare the network joints
   Eigen::VectorXf shape = Eigen::VectorXf::Constant(hand.num_betas(), -0.7f);
   for (const char* side : {"right", "left"}) {
-    for (int T : {7, 37, 64}) {  // shorter than a window, a tail window, several windows
+    // Shorter than a window, a tail window, several windows, and more windows (10 frames, 5
+    // apart) than offline synthesis runs in one batch (kWindowsPerBatch = 32).
+    for (int T : {7, 37, 64, 200}) {
       Sequence task = test::task(T);
       task.side = side;
       // A known hand shape (options for streaming, the task's key offline) on the left.

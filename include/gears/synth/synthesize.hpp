@@ -39,6 +39,9 @@ struct SynthesisOptions {
   /// Log (info) how many frames were out of reach; eval, which synthesizes thousands of clips
   /// beside a progress bar, turns it off.
   bool log_reach = true;
+  /// A progress bar over the windows (stderr) on a task long enough for several batches of
+  /// them (about 500 frames and more).
+  bool progress = false;
 };
 
 /// Seconds spent per stage of the last synthesize() call.
