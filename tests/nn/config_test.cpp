@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <set>
+
 #include <nlohmann/json.hpp>
 
 #include "gears/core/error.hpp"
@@ -193,4 +196,20 @@ TEST(ModelConfig, UnknownKeyAndBadValuesAreErrors) {
   const std::string e4 = error_of(json::parse(R"({"device":"tpu"})"));
   EXPECT_NE(e4.find("device"), std::string::npos) << e4;
   EXPECT_THROW(load_model_config("/nonexistent/config.json"), Error);
+}
+
+TEST(ModelConfig, EveryConfigFileOfTheRepositoryLoadsUnderItsOwnName) {
+  // configs/, its ablations and variants: each is a valid configuration (a variant is only run
+  // for hours after it is committed), and no two share a name, which labels runs and logs.
+  std::set<std::string> names;
+  int files = 0;
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator(GEARS_SOURCE_DIR "/configs")) {
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    ModelConfig c;
+    EXPECT_NO_THROW(c = load_model_config(entry.path().string())) << entry.path();
+    EXPECT_TRUE(names.insert(c.name).second) << entry.path() << " repeats the name " << c.name;
+  }
+  EXPECT_GE(files, 6);  // paper, cpu-small, the ablations, the variants
 }
