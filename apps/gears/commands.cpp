@@ -43,27 +43,22 @@ void add_penetration_options(CLI::App* cmd, float& weight, int& vertices, const 
 }
 
 CLI::Validator output_file(std::vector<std::string> extensions) {
-  std::string description = "OUTPUT";
-  for (size_t i = 0; i < extensions.size(); ++i)
-    description +=
-        (i == 0 ? " (" : " or ") + extensions[i] + (i + 1 == extensions.size() ? ")" : "");
+  std::string list;  // ".npz, .obj, .ply"
+  for (const std::string& e : extensions) list += (list.empty() ? "" : ", ") + e;
   return CLI::Validator(
-      [extensions](std::string& path) -> std::string {
+      [extensions, list](std::string& path) -> std::string {
         namespace fs = std::filesystem;
         const fs::path p(path);
         if (!extensions.empty() && std::find(extensions.begin(), extensions.end(),
-                                             p.extension().string()) == extensions.end()) {
-          std::string list;
-          for (const std::string& e : extensions) list += (list.empty() ? "" : ", ") + e;
+                                             p.extension().string()) == extensions.end())
           return "'" + path + "' must end in " + list;
-        }
         std::error_code ec;
         if (!p.parent_path().empty() && !fs::is_directory(p.parent_path(), ec))
           return "cannot write '" + path + "': folder '" + p.parent_path().string() +
                  "' does not exist; create it first";
         return std::string();
       },
-      description);
+      extensions.empty() ? "OUTPUT" : "OUTPUT (" + list + ")");
 }
 
 }  // namespace gears::cli
