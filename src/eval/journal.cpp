@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 
 #include "gears/core/error.hpp"
-#include "gears/eval/report.hpp"
 #include "gears/io/atomic_file.hpp"
+#include "report_rows.hpp"
 
 namespace gears {
 
@@ -21,8 +21,7 @@ std::string header_line(const std::string& identity) {
 
 std::string clip_line(const std::string& sequence, const std::vector<SequenceMetrics>& rows) {
   nlohmann::json j = {{"sequence", sequence}, {"rows", nlohmann::json::array()}};
-  for (const SequenceMetrics& r : rows)
-    j["rows"].push_back(nlohmann::json::parse(sequence_row_json(r)));
+  for (const SequenceMetrics& r : rows) j["rows"].push_back(eval_detail::sequence_row_json(r));
   return j.dump();
 }
 
@@ -37,7 +36,7 @@ std::map<std::string, std::vector<SequenceMetrics>> read_clips(std::istream& in,
       const nlohmann::json j = nlohmann::json::parse(line);
       std::vector<SequenceMetrics> rows;
       for (const nlohmann::json& r : j.at("rows"))
-        rows.push_back(parse_sequence_row_json(r.dump(), path));
+        rows.push_back(eval_detail::sequence_row_from_json(r, path));
       clips[j.at("sequence").get<std::string>()] = std::move(rows);
     } catch (const std::exception&) {
       break;

@@ -2,6 +2,8 @@
 /// @brief Report writers (Markdown, CSV, JSON) and the JSON reader.
 #include "gears/eval/report.hpp"
 
+#include "report_rows.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -395,18 +397,16 @@ void write_report(const std::string& dir, const EvalReport& report) {
   write_file_atomic((fs::path(dir) / "report.json").string(), report_json(report));
 }
 
-std::string sequence_row_json(const SequenceMetrics& row) {
-  return row_json(row).dump();
+namespace eval_detail {
+
+nlohmann::json sequence_row_json(const SequenceMetrics& row) {
+  return row_json(row);
 }
 
-SequenceMetrics parse_sequence_row_json(const std::string& text, const std::string& source) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    GEARS_FAIL(source, ": not a JSON row (", e.what(), ")");
-  }
-  return row_from(j, source);
+SequenceMetrics sequence_row_from_json(const nlohmann::json& j, const std::string& where) {
+  return row_from(j, where);
 }
+
+}  // namespace eval_detail
 
 }  // namespace gears

@@ -41,11 +41,6 @@ std::string report_json(const EvalReport& report);
 /// the key on a malformed document.
 EvalReport parse_report_json(const std::string& text, const std::string& source = "report");
 
-/// One sequence row as one line of JSON (as report_json writes it under "sequences"), and back;
-/// the journal of a run (eval/journal.hpp) keeps its finished rows so.
-std::string sequence_row_json(const SequenceMetrics& row);
-SequenceMetrics parse_sequence_row_json(const std::string& text, const std::string& source);
-
 /// Writes DIR/report.md, DIR/report.csv and DIR/report.json atomically (creating DIR).
 void write_report(const std::string& dir, const EvalReport& report);
 
