@@ -7,6 +7,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "io/io_test_util.hpp"
 
@@ -23,26 +24,54 @@ tips = z['joints'].reshape(-1, 21, 3)[-1, 16:21] - z['obj_transl'][-1]
 print(' '.join('%.4f' % d for d in np.hypot(tips[:, 0], tips[:, 1]) - 0.025))
 )PY";
 
-TEST(ExampleTask, TheReachTaskOfTheReadmeGraspsTheBottleWithEitherHand) {
-  GEARS_REQUIRE_NUMPY();
-  const fs::path src(GEARS_SOURCE_DIR);
-  if (!fs::exists(src / "assets" / "models" / "gears-cpu-small.ckpt"))
-    GTEST_SKIP() << "no shipped model";
-  const gears::test::ScratchDir dir;
-  const std::string cli = "'" + std::string(GEARS_CLI) + "' ";
-  const auto run = [&](const std::string& cmd) {
-    const gears::test::CliRun r = gears::test::run_captured(dir, cmd);
+/// The README's lines in a scratch folder: commands that must succeed, and the five fingertip
+/// distances a script prints.
+class ExampleTask : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    GEARS_REQUIRE_NUMPY();
+    if (!fs::exists(fs::path(GEARS_SOURCE_DIR) / "assets" / "models" / "gears-cpu-small.ckpt"))
+      GTEST_SKIP() << "no shipped model";
+  }
+  /// Runs a shell command that must succeed.
+  gears::test::CliRun run(const std::string& cmd) const {
+    const gears::test::CliRun r = gears::test::run_captured(m_dir, cmd);
     EXPECT_EQ(r.code, 0) << cmd << "\n" << r.out << r.err;
     return r;
-  };
-  run(cli + "grasp --kind bottle --size 0.2 --count 0 -o '" + dir.file("bottle.npz") + "'");
-  gears::test::write_text(dir.file("tips.py"), kTipDistances);
+  }
+  gears::test::CliRun gears(const std::string& args) const {
+    return run("'" + std::string(GEARS_CLI) + "' " + args);
+  }
+  /// examples/reach_task.py MESH -o TASK ARGS.
+  gears::test::CliRun reach_task(const std::string& mesh, const std::string& task,
+                                 const std::string& args = "") const {
+    return run("/usr/bin/python3 '" +
+               (fs::path(GEARS_SOURCE_DIR) / "examples" / "reach_task.py").string() + "' '" + mesh +
+               "' -o '" + task + "' " + args);
+  }
+  /// The five distances `script` (Python, given `script_args`) prints, in m.
+  std::vector<double> tip_distances(const char* script, const std::string& script_args) const {
+    gears::test::write_text(file("tips.py"), script);
+    const gears::test::CliRun tips =
+        run("/usr/bin/python3 '" + file("tips.py") + "' " + script_args);
+    std::istringstream in(tips.out);
+    std::vector<double> d(5, 1.0);
+    for (double& x : d) EXPECT_TRUE(in >> x) << tips.out;
+    return d;
+  }
+  std::string file(const std::string& name) const { return m_dir.file(name); }
+
+ private:
+  gears::test::ScratchDir m_dir;
+};
+
+TEST_F(ExampleTask, TheReachTaskOfTheReadmeGraspsTheBottleWithEitherHand) {
+  gears("grasp --kind bottle --size 0.2 --count 0 -o '" + file("bottle.npz") + "'");
   for (const std::string side : {"right", "left"}) {
     SCOPED_TRACE(side);
-    const std::string task = dir.file(side + ".json"), hand = dir.file(side + ".npz");
-    run("/usr/bin/python3 '" + (src / "examples" / "reach_task.py").string() + "' '" +
-        dir.file("bottle.obj") + "' -o '" + task + "' --side " + side);
-    const gears::test::CliRun synth = run(cli + "synthesize '" + task + "' -o '" + hand + "'");
+    const std::string task = file(side + ".json"), hand = file(side + ".npz");
+    reach_task(file("bottle.obj"), task, "--side " + side);
+    const gears::test::CliRun synth = gears("synthesize '" + task + "' -o '" + hand + "'");
     ASSERT_FALSE(HasFailure());
     // The reach starts 25 cm away, out of reach; the hand is within reach for most of the clip.
     std::smatch m;
@@ -51,18 +80,15 @@ TEST(ExampleTask, TheReachTaskOfTheReadmeGraspsTheBottleWithEitherHand) {
     EXPECT_GE(std::stoi(m[1]), 1);
     EXPECT_LE(std::stoi(m[1]), 20);
 
-    const gears::test::CliRun tips =
-        run("/usr/bin/python3 '" + dir.file("tips.py") + "' '" + hand + "'");
-    std::istringstream in(tips.out);
+    const std::vector<double> d = tip_distances(kTipDistances, "'" + hand + "'");
+    ASSERT_FALSE(HasFailure());
     int near = 0;
     for (int f = 0; f < 5; ++f) {
-      double d = 1;
-      ASSERT_TRUE(in >> d) << tips.out;
-      EXPECT_GT(d, -0.006) << "fingertip " << f << " deep inside the bottle";
-      EXPECT_LT(d, 0.04) << "fingertip " << f << " far from the bottle";
-      near += d < 0.025;
+      EXPECT_GT(d[f], -0.006) << "fingertip " << f << " deep inside the bottle";
+      EXPECT_LT(d[f], 0.04) << "fingertip " << f << " far from the bottle";
+      near += d[f] < 0.025;
     }
-    EXPECT_GE(near, 3) << tips.out;  // a wrap: most fingertips on or near the surface
+    EXPECT_GE(near, 3) << ::testing::PrintToString(d);  // a wrap: most tips on or near the surface
   }
 }
 
@@ -78,39 +104,24 @@ tips = z['joints'].reshape(-1, 21, 3)[-1, 16:21]
 print(' '.join('%.4f' % d for d in np.sqrt(((tips[:, None] - V[None]) ** 2).sum(-1)).min(1)))
 )PY";
 
-TEST(ExampleTask, TheReachTaskWrapsTheHandRoundARealScan) {
+TEST_F(ExampleTask, TheReachTaskWrapsTheHandRoundARealScan) {
   // YCB's mustard bottle: not centred on its axis, radius read from the scan (3.2 cm at 7.7 cm).
-  GEARS_REQUIRE_NUMPY();
-  const fs::path src(GEARS_SOURCE_DIR);
   const std::string scan = gears::test::ycb_mesh("006_mustard_bottle");
   if (scan.empty()) GTEST_SKIP() << "YCB data not found under " << gears::test::shared_dir();
-  if (!fs::exists(src / "assets" / "models" / "gears-cpu-small.ckpt"))
-    GTEST_SKIP() << "no shipped model";
-  const gears::test::ScratchDir dir;
-  const auto run = [&](const std::string& cmd) {
-    const gears::test::CliRun r = gears::test::run_captured(dir, cmd);
-    EXPECT_EQ(r.code, 0) << cmd << "\n" << r.out << r.err;
-    return r;
-  };
-  const std::string task = dir.file("task.json"), hand = dir.file("hand.npz");
-  const gears::test::CliRun made =
-      run("/usr/bin/python3 '" + (src / "examples" / "reach_task.py").string() + "' '" + scan +
-          "' -o '" + task + "'");
+  const std::string task = file("task.json"), hand = file("hand.npz");
+  const gears::test::CliRun made = reach_task(scan, task);
   EXPECT_NE(made.out.find("radius is 3.2 cm"), std::string::npos) << made.out;
-  run("'" + std::string(GEARS_CLI) + "' synthesize '" + task + "' -o '" + hand + "'");
-  gears::test::write_text(dir.file("tips.py"), kTipToScan);
-  const gears::test::CliRun tips = run("/usr/bin/python3 '" + dir.file("tips.py") + "' '" + hand +
-                                       "' '" + task + "' '" + scan + "'");
+  gears("synthesize '" + task + "' -o '" + hand + "'");
   ASSERT_FALSE(HasFailure());
-  std::istringstream in(tips.out);
+  const std::vector<double> d =
+      tip_distances(kTipToScan, "'" + hand + "' '" + task + "' '" + scan + "'");
+  ASSERT_FALSE(HasFailure());
   int near = 0;
   for (int f = 0; f < 5; ++f) {
-    double d = 1;
-    ASSERT_TRUE(in >> d) << tips.out;
-    EXPECT_LT(d, 0.04) << "fingertip " << f << " far from the scan";
-    near += d < 0.015;
+    EXPECT_LT(d[f], 0.04) << "fingertip " << f << " far from the scan";
+    near += d[f] < 0.015;
   }
-  EXPECT_GE(near, 3) << tips.out;  // measured: 0.8, 0.7, 1.9, 0.2, 1.3 cm
+  EXPECT_GE(near, 3) << ::testing::PrintToString(d);  // measured: 0.8, 0.7, 1.9, 0.2, 1.3 cm
 }
 
 }  // namespace
