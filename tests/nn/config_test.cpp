@@ -73,13 +73,20 @@ TEST(ModelConfig, AblationsDifferFromCpuSmallInTheirOneSwitch) {
   ModelConfig no_local = load_model_config(dir + "no-local.json");
   EXPECT_EQ(no_local.local.radius, 0.0);
   no_local.local.radius = small.local.radius;
+  // Table 3's radius rows: r = 20 and 30 mm beside the shipped 25 mm.
+  ModelConfig r20 = load_model_config(dir + "r-20mm.json");
+  EXPECT_DOUBLE_EQ(r20.local.radius, 0.02);
+  r20.local.radius = small.local.radius;
+  ModelConfig r30 = load_model_config(dir + "r-30mm.json");
+  EXPECT_DOUBLE_EQ(r30.local.radius, 0.03);
+  r30.local.radius = small.local.radius;
   ModelConfig fc = load_model_config(dir + "fc-mixer.json");
   EXPECT_EQ(fc.displacement.mixer, "fc");
   fc.displacement.mixer = small.displacement.mixer;
   ModelConfig iterative = load_model_config(dir + "iterative.json");
   EXPECT_GT(iterative.inference.refine_iterations, 1);
   iterative.inference.refine_iterations = small.inference.refine_iterations;
-  for (ModelConfig* c : {&no_local, &fc, &iterative}) {
+  for (ModelConfig* c : {&no_local, &r20, &r30, &fc, &iterative}) {
     c->name = small.name;
     EXPECT_EQ(model_config_to_json(*c), model_config_to_json(small));
   }
