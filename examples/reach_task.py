@@ -13,8 +13,11 @@ cross-section at grasp height is over the origin, and takes the radius there (ha
 along y, the way the palm comes in). For other mesh formats give --radius; the mesh is then
 taken to stand at the origin as it is.
 
+A mesh in centimetres or millimetres (a scan, a CAD export) stays as it is: give --unit cm or mm,
+and the task says so to gears (obj_mesh_unit).
+
 The task's keys (docs: README "Your own scene"; DESIGN §3-4): fps, side, obj_mesh (relative to
-the JSON file), and per frame obj_transl, obj_orient, wrist_pos, wrist_orient, in metres and
+the JSON file), obj_mesh_unit when not metres, and per frame obj_transl, obj_orient, wrist_pos, wrist_orient, in metres and
 axis-angle, world z up. The hand's own rest frame has the fingers along -x, the thumb along +z
 and the palm facing -y; here the wrist is turned by 180 degrees about z, so the palm faces +y
 (the object), the fingers point along +x and the thumb up.
@@ -30,10 +33,15 @@ def smoothstep(s):
     return s * s * (3 - 2 * s)
 
 
-def obj_vertices(path):
-    """The vertex positions of an .obj file (its 'v x y z' lines)."""
+METRES_PER_UNIT = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+
+
+def obj_vertices(path, unit="m"):
+    """The vertex positions of an .obj file (its 'v x y z' lines), in metres."""
+    s = METRES_PER_UNIT[unit]
     with open(path) as f:
-        return [tuple(map(float, line.split()[1:4])) for line in f if line.startswith("v ")]
+        return [tuple(s * float(c) for c in line.split()[1:4]) for line in f
+                if line.startswith("v ")]
 
 
 def placement(vertices, height):
@@ -43,8 +51,9 @@ def placement(vertices, height):
     zmin = min(v[2] for v in vertices)
     top = max(v[2] for v in vertices) - zmin
     if not 0.01 <= top <= 2.0:
-        raise SystemExit(f"reach_task: the mesh is {top:g} units tall; gears works in metres and "
-                         "objects a hand grasps are 1 cm to 2 m tall: convert the mesh to metres")
+        raise SystemExit(f"reach_task: the mesh is {top:g} m tall; objects a hand grasps are 1 cm "
+                         "to 2 m tall: give the mesh's unit (--unit cm or mm) or convert it to "
+                         "metres")
     if height is None:
         height = min(0.08, 0.4 * top)
     if not 0 < height < top:
@@ -57,7 +66,9 @@ def placement(vertices, height):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("mesh", help="the object's mesh (metres, upright, z up)")
+    ap.add_argument("mesh", help="the object's mesh (upright, z up)")
+    ap.add_argument("--unit", choices=sorted(METRES_PER_UNIT), default="m",
+                    help="length unit of the mesh file (default m)")
     ap.add_argument("-o", "--output", required=True, help="task .json to write")
     ap.add_argument("--radius", type=float,
                     help="the object's radius at grasp height, m (the palm stops 1.5 cm from it; "
@@ -74,7 +85,7 @@ def main():
 
     offset, radius, height = [0.0, 0.0, 0.0], a.radius, a.height
     if a.mesh.lower().endswith(".obj"):
-        offset, mesh_radius, height = placement(obj_vertices(a.mesh), a.height)
+        offset, mesh_radius, height = placement(obj_vertices(a.mesh, a.unit), a.height)
         radius = mesh_radius if a.radius is None else a.radius
     elif a.radius is None:
         ap.error("--radius is needed for a mesh that is not an .obj file")
@@ -93,6 +104,8 @@ def main():
             "obj_mesh": os.path.relpath(os.path.abspath(a.mesh),
                                         os.path.dirname(os.path.abspath(a.output))),
             "obj_transl": [], "obj_orient": [], "wrist_pos": [], "wrist_orient": []}
+    if a.unit != "m":
+        task["obj_mesh_unit"] = a.unit
     for t in range(T):
         approach = 1.0 - smoothstep(t / reach_end)
         up = lift * smoothstep((t - reach_end - 3) / max(1, T - reach_end - 6))

@@ -164,7 +164,7 @@ void run(const BenchArgs& a) {
   // The scene: the user's task when given, else the benchmark mug.
   const Sequence task = a.task.empty() ? mug_reach_and_carry(a.frames) : read_task(a.task);
   const TriangleMesh mesh = !a.mesh.empty()   ? TriangleMesh::load(a.mesh)
-                            : !a.task.empty() ? task_mesh(task, a.task)
+                            : !a.task.empty() ? TriangleMesh::of_sequence(a.task, task)
                                               : bench_mug();
   const int frames = task.num_frames();
 

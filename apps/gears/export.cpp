@@ -108,22 +108,18 @@ void contact_figures(const RigidMeshTrack& obj, const MatrixXfR& hand, std::vect
 
 }  // namespace
 
-void export_sequence_glb(const std::string& seq_path, const std::string& out,
+void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const std::string& out,
                          const GlbExportOptions& options) {
-  const Sequence seq = read_sequence(seq_path);
   const int T = seq.num_frames();
   AnimatedScene scene;
   scene.fps = seq.fps;
 
   RigidMeshTrack obj;
   obj.name = "object";
-  if (seq.has_embedded_mesh()) {
-    obj.vertices = seq.obj_verts;
-    obj.faces = seq.obj_faces;
-  } else {
-    const MeshData mesh = read_mesh(resolve_obj_mesh(seq_path, seq));
-    obj.vertices = mesh.vertices;
-    obj.faces = mesh.faces;
+  MeshData mesh = read_sequence_mesh(seq_path, seq);
+  obj.vertices = std::move(mesh.vertices);
+  obj.faces = std::move(mesh.faces);
+  if (!seq.has_embedded_mesh()) {
     obj.name = fs::path(seq.obj_mesh).parent_path().filename().string();
     if (obj.name.empty()) obj.name = fs::path(seq.obj_mesh).stem().string();
   }
@@ -193,7 +189,7 @@ namespace {
 void add_export_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export", "Write an animated binary glTF (.glb) of a sequence for the viewer or Blender");
-  static std::string seq_path, out;
+  static std::string seq_path, out, unit;
   static GlbExportOptions o;
   static bool no_joints = false, no_figures = false;
   cmd->add_option("SEQUENCE", seq_path, "sequence .npz (DESIGN §4)")->required();
@@ -203,6 +199,10 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("--compare", o.compare_path,
                   "a second sequence of the same clip (ground truth or a baseline), drawn as a "
                   "second hand in another colour");
+  cmd->add_option("--unit", unit,
+                  "length unit of the sequence's obj_mesh file: m, cm or mm (default: its "
+                  "obj_mesh_unit, else m)")
+      ->check(CLI::IsMember({"m", "cm", "mm"}));
   cmd->add_flag("--no-joints", no_joints, "leave out the joint markers");
   cmd->add_flag("--no-figures", no_figures,
                 "leave out penetration depth and contact (computed per frame otherwise)");
@@ -210,7 +210,9 @@ void add_export_command(CLI::App& app) {
   cmd->callback([] {
     o.joints = !no_joints;
     o.figures = !no_figures;
-    export_sequence_glb(seq_path, out, o);
+    Sequence seq = read_sequence(seq_path);
+    if (!unit.empty()) seq.obj_mesh_unit = unit;
+    export_sequence_glb(seq, seq_path, out, o);
   });
 }
 

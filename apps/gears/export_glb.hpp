@@ -5,6 +5,10 @@
 
 #include <string>
 
+namespace gears {
+struct Sequence;
+}
+
 namespace gears::cli {
 
 struct GlbExportOptions {
@@ -15,9 +19,9 @@ struct GlbExportOptions {
   bool step = false;         ///< no blending between frames (STEP morph interpolation)
 };
 
-/// Writes `out` (.glb) for the sequence file `seq_path` (its mesh resolved from its folder)
-/// and prints what it wrote.
-void export_sequence_glb(const std::string& seq_path, const std::string& out,
+/// Writes `out` (.glb) for `seq`, the sequence of the file `seq_path` (its obj_mesh is
+/// resolved from that folder, in its obj_mesh_unit), and prints what it wrote.
+void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const std::string& out,
                          const GlbExportOptions& options);
 
 }  // namespace gears::cli

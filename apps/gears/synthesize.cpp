@@ -2,6 +2,7 @@
 /// @brief `gears synthesize TASK -o OUT.npz`: hand poses that grasp the object along the given
 /// hand and object trajectories (DESIGN §1).
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
@@ -11,12 +12,14 @@
 #include "gears/io/sequence_io.hpp"
 #include "gears/synth/synthesize.hpp"
 
+namespace fs = std::filesystem;
+
 namespace gears::cli {
 
 namespace {
 
 struct SynthesizeArgs {
-  std::string task, out, model, mesh, hand, device, glb;
+  std::string task, out, model, mesh, unit, hand, device, glb;
   bool no_fit = false, verts = false, unknown_shape = false, fit_wrist_orientation = false;
   int window = 0, overlap = -1;
   float penetration_weight = FitOptions().w_penetration;
@@ -26,7 +29,13 @@ struct SynthesizeArgs {
 
 void run(const SynthesizeArgs& a) {
   Sequence task = read_task(a.task);
-  const TriangleMesh mesh = a.mesh.empty() ? task_mesh(task, a.task) : TriangleMesh::load(a.mesh);
+  if (!a.unit.empty()) task.obj_mesh_unit = a.unit;
+  if (!a.mesh.empty()) {  // replaces the task's mesh, embedded or not
+    task.obj_mesh = fs::absolute(a.mesh).string();
+    task.obj_verts.resize(0, 3);
+    task.obj_faces.resize(0, 3);
+  }
+  const TriangleMesh mesh = TriangleMesh::of_sequence(a.task, task);
   Checkpoint ckpt =
       load_checkpoint(a.model.empty() ? shipped_model("synthesize") : a.model,
                       a.device.empty() ? std::nullopt : std::optional<std::string>(a.device));
@@ -49,10 +58,8 @@ void run(const SynthesizeArgs& a) {
   SynthesisTimings times;
   Sequence out = synthesize(task, mesh, ckpt, hand, o, &times);
   // Keep the mesh reference valid from the output's folder.
-  if (!task.has_embedded_mesh()) {
-    const std::string mesh_path = a.mesh.empty() ? resolve_obj_mesh(a.task, task) : a.mesh;
-    out.obj_mesh = relative_mesh_path(mesh_path, a.out);
-  }
+  if (!task.has_embedded_mesh())
+    out.obj_mesh = relative_mesh_path(resolve_obj_mesh(a.task, task), a.out);
   write_sequence(a.out, out);
   std::printf(
       "wrote %s: %d frames (sensors %.2fs, networks %.2fs, IK + local sensing %.2fs, fitting "
@@ -63,7 +70,7 @@ void run(const SynthesizeArgs& a) {
     std::fflush(stdout);  // the line above before the export's log
     GlbExportOptions g;
     g.hand_path = a.hand;
-    export_sequence_glb(a.out, a.glb, g);  // warns itself when --no-fit left no hand mesh
+    export_sequence_glb(out, a.out, a.glb, g);  // warns itself when --no-fit left no hand mesh
   }
 }
 
@@ -84,6 +91,10 @@ void add_synthesize_command(CLI::App& app) {
       ->check(output_file({".glb"}));
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--mesh", a.mesh, "Object mesh (default: the task's obj_mesh or embedded mesh)");
+  cmd->add_option("--unit", a.unit,
+                  "Length unit of the object mesh file: m, cm or mm (default: the task's "
+                  "obj_mesh_unit, else m); kept in OUT")
+      ->check(CLI::IsMember({"m", "cm", "mm"}));
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the checkpoint's)");
   cmd->add_option("--window", a.window, "Frames per window (default: the model's training window)");

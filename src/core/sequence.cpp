@@ -60,6 +60,10 @@ void Sequence::validate(const std::string& where) const {
   GEARS_CHECK(
       !obj_mesh.empty() || obj_verts.rows() > 0, where,
       ": no object mesh: set 'obj_mesh' to a mesh path or embed 'obj_verts' and 'obj_faces'");
+  GEARS_CHECK(obj_mesh_unit == "m" || obj_mesh_unit == "cm" || obj_mesh_unit == "mm", where,
+              ": key 'obj_mesh_unit' must be 'm', 'cm' or 'mm' (the unit of the obj_mesh file), "
+              "got '",
+              obj_mesh_unit, "'");
   GEARS_CHECK(obj_verts.rows() == 0 || obj_faces.rows() > 0, where,
               ": key 'obj_verts' is present but 'obj_faces' is empty");
 }

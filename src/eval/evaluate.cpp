@@ -268,7 +268,7 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
     const std::string key = entry.object + "/" + raw.side;
     auto it = objects.find(key);
     if (it == objects.end()) {
-      TriangleMesh mesh = TriangleMesh::load(dataset.mesh_path(id));
+      TriangleMesh mesh = dataset.mesh(id);
       if (raw.side == "left") mesh = mirror_mesh(mesh);
       it = objects.emplace(key, std::make_unique<EvalObject>(std::move(mesh), options.metrics))
                .first;

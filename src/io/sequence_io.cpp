@@ -49,6 +49,7 @@ Sequence sequence_from_npz(const Npz& z) {
   s.obj_transl = z.points("obj_transl");
   s.obj_orient = z.points("obj_orient");
   if (z.has("obj_mesh")) s.obj_mesh = z.str("obj_mesh");
+  if (z.has("obj_mesh_unit")) s.obj_mesh_unit = z.str("obj_mesh_unit");
   if (z.has("obj_verts")) {
     require(z, "obj_faces", "the triangles of the embedded 'obj_verts', (M,3) int32");
     s.obj_verts = z.points("obj_verts");
@@ -79,6 +80,7 @@ Npz sequence_to_npz(const Sequence& s) {
   z.set_scalar("fps", s.fps);
   z.set_string("side", s.side);
   if (!s.obj_mesh.empty()) z.set_string("obj_mesh", s.obj_mesh);
+  if (s.obj_mesh_unit != "m") z.set_string("obj_mesh_unit", s.obj_mesh_unit);
   if (s.has_embedded_mesh()) {
     z.set("obj_verts", s.obj_verts);
     z.set("obj_faces", s.obj_faces);
@@ -114,6 +116,11 @@ std::string resolve_obj_mesh(const std::string& sequence_path, const Sequence& s
   if (mesh.is_absolute()) return mesh.lexically_normal().string();
   const fs::path folder = fs::absolute(fs::path(sequence_path)).parent_path();
   return (folder / mesh).lexically_normal().string();
+}
+
+MeshData read_sequence_mesh(const std::string& sequence_path, const Sequence& seq) {
+  if (seq.has_embedded_mesh()) return MeshData{seq.obj_verts, seq.obj_faces, {}};
+  return read_mesh(resolve_obj_mesh(sequence_path, seq), parse_length_unit(seq.obj_mesh_unit));
 }
 
 std::string relative_mesh_path(const std::string& mesh_path, const std::string& sequence_path) {

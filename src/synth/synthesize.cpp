@@ -35,17 +35,6 @@ double since(Clock::time_point t0) {
 
 }  // namespace
 
-TriangleMesh task_mesh(const Sequence& task, const std::string& task_path) {
-  if (task.has_embedded_mesh()) {
-    TriangleMesh m;
-    m.vertices = task.obj_verts;
-    m.faces = task.obj_faces;
-    m.validate();
-    return m;
-  }
-  return TriangleMesh::load(resolve_obj_mesh(task_path, task));
-}
-
 Sequence read_task(const std::string& path) {
   if (fs::path(path).extension() != ".json") {
     Sequence s = read_sequence(path);
@@ -68,6 +57,7 @@ Sequence read_task(const std::string& path) {
   s.fps = get_or<double>(j, "fps", 30.0, path);
   s.side = get_or<std::string>(j, "side", "right", path);
   s.obj_mesh = get_or<std::string>(j, "obj_mesh", "", path);
+  s.obj_mesh_unit = get_or<std::string>(j, "obj_mesh_unit", "m", path);
   s.wrist_pos = rows("wrist_pos");
   s.wrist_orient = rows("wrist_orient");
   s.obj_transl = rows("obj_transl");

@@ -119,7 +119,7 @@ TrainingSet load_training_set(const std::string& dataset_dir, const std::string&
     // static grasps (paper §3.5).
     if (!config.data.use_synthetic && e.grasp >= 0) continue;
     const std::string mesh = dataset.mesh_path(i);
-    if (!meshes.count(mesh)) meshes.emplace(mesh, TriangleMesh::load(mesh));
+    if (!meshes.count(mesh)) meshes.emplace(mesh, dataset.mesh(i));
     set.add(dataset.read(i), dataset.path(i), mesh, meshes.at(mesh), config, hand);
     bar.tick();
   }

@@ -1,18 +1,25 @@
 /// @file
 /// @brief The README's first command, scripts/demo, end to end on the built CLI: the shipped
 /// grasp becomes a clip, the shipped model synthesizes the hand, and what it writes holds up;
-/// `synthesize --glb` on the same scene.
+/// `synthesize --glb` on the same scene; the scene's mesh in millimetres with `--unit mm`.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <filesystem>
 
+#include "gears/io/sequence_io.hpp"
+
 #include "io/io_test_util.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
+
+/// Largest distance (m) between the joints of two sequences of the same length.
+float max_joint_gap(const gears::Sequence& a, const gears::Sequence& b) {
+  return (a.joints - b.joints).cwiseAbs().maxCoeff();
+}
 
 TEST(Demo, SynthesizesTheShippedSceneAndReportsIt) {
   const fs::path src(GEARS_SOURCE_DIR);
@@ -63,6 +70,37 @@ TEST(Demo, SynthesizesTheShippedSceneAndReportsIt) {
                dir.file("x.gltf") + "'");
   EXPECT_NE(not_glb.code, 0);
   EXPECT_NE(not_glb.err.find(".glb"), std::string::npos) << not_glb.err;
+
+  // The same mug written in millimetres: with --unit mm the hand is the same, the output keeps
+  // the unit for export; read as metres it is a 100 m object out of reach, and a warning says
+  // which option to give.
+  gears::test::write_scaled_obj(out / "mug_grasp.obj", dir.file("mug_mm.obj"), 1000.0);
+  const gears::Sequence in_m = gears::read_sequence(dir.file("again.npz"));
+  const gears::test::CliRun mm = gears::test::run_captured(
+      dir, cli + "synthesize '" + scene.string() + "' --mesh '" + dir.file("mug_mm.obj") +
+               "' --unit mm -o '" + dir.file("mm.npz") + "' --glb '" + dir.file("mm.glb") + "'");
+  ASSERT_EQ(mm.code, 0) << mm.err;
+  const gears::Sequence in_mm = gears::read_sequence(dir.file("mm.npz"));
+  EXPECT_EQ(in_mm.obj_mesh_unit, "mm");
+  EXPECT_EQ(in_mm.obj_mesh, "mug_mm.obj");
+  EXPECT_LT(max_joint_gap(in_mm, in_m), 1e-3f);
+  const gears::test::CliRun mm_export = gears::test::run_captured(
+      dir, cli + "export '" + dir.file("mm.npz") + "' -o '" + dir.file("mm2.glb") + "'");
+  ASSERT_EQ(mm_export.code, 0) << mm_export.err;
+  EXPECT_EQ(mm_export.err.find("m across"), std::string::npos) << mm_export.err;
+
+  const gears::test::CliRun as_m = gears::test::run_captured(
+      dir, cli + "synthesize '" + scene.string() + "' --mesh '" + dir.file("mug_mm.obj") +
+               "' --no-fit -o '" + dir.file("as_m.npz") + "'");
+  ASSERT_EQ(as_m.code, 0) << as_m.err;
+  EXPECT_NE(as_m.err.find("--unit cm or mm of gears grasp, make-data, synthesize"),
+            std::string::npos)
+      << as_m.err;
+  EXPECT_GT(max_joint_gap(gears::read_sequence(dir.file("as_m.npz")), in_m), 5e-3f);
+  const gears::test::CliRun bad_unit = gears::test::run_captured(
+      dir, cli + "synthesize '" + scene.string() + "' --unit inch -o '" + dir.file("x.npz") + "'");
+  EXPECT_EQ(bad_unit.code, 2) << bad_unit.err;
+  EXPECT_NE(bad_unit.err.find("--unit"), std::string::npos) << bad_unit.err;
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 /// @brief README's "Your own scene", end to end: a procedural bottle's mesh (and a real scan),
 /// the JSON task that examples/reach_task.py writes for it, and `gears synthesize` on that task.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <regex>
@@ -35,19 +36,28 @@ class ExampleTask : public ::testing::Test {
   }
   /// Runs a shell command that must succeed.
   gears::test::CliRun run(const std::string& cmd) const {
-    const gears::test::CliRun r = gears::test::run_captured(m_dir, cmd);
+    const gears::test::CliRun r = try_run(cmd);
     EXPECT_EQ(r.code, 0) << cmd << "\n" << r.out << r.err;
     return r;
   }
   gears::test::CliRun gears(const std::string& args) const {
     return run("'" + std::string(GEARS_CLI) + "' " + args);
   }
-  /// examples/reach_task.py MESH -o TASK ARGS.
+  /// The command line of examples/reach_task.py MESH -o TASK ARGS.
+  static std::string reach_task_command(const std::string& mesh, const std::string& task,
+                                        const std::string& args = "") {
+    return "/usr/bin/python3 '" +
+           (fs::path(GEARS_SOURCE_DIR) / "examples" / "reach_task.py").string() + "' '" + mesh +
+           "' -o '" + task + "' " + args;
+  }
+  /// examples/reach_task.py MESH -o TASK ARGS, which must succeed.
   gears::test::CliRun reach_task(const std::string& mesh, const std::string& task,
                                  const std::string& args = "") const {
-    return run("/usr/bin/python3 '" +
-               (fs::path(GEARS_SOURCE_DIR) / "examples" / "reach_task.py").string() + "' '" + mesh +
-               "' -o '" + task + "' " + args);
+    return run(reach_task_command(mesh, task, args));
+  }
+  /// A shell command that may fail.
+  gears::test::CliRun try_run(const std::string& cmd) const {
+    return gears::test::run_captured(m_dir, cmd);
   }
   /// The five distances `script` (Python, given `script_args`) prints, in m.
   std::vector<double> tip_distances(const char* script, const std::string& script_args) const {
@@ -122,6 +132,30 @@ TEST_F(ExampleTask, TheReachTaskWrapsTheHandRoundARealScan) {
     near += d[f] < 0.015;
   }
   EXPECT_GE(near, 3) << ::testing::PrintToString(d);  // measured: 0.8, 0.7, 1.9, 0.2, 1.3 cm
+}
+
+TEST_F(ExampleTask, TheReachTaskTakesAMeshInMillimetres) {
+  // The same scan written in mm: with --unit mm the task places it as the metre file, and tells
+  // gears the unit; without, the script stops and names the option.
+  const std::string scan = gears::test::ycb_mesh("006_mustard_bottle");
+  if (scan.empty()) GTEST_SKIP() << "YCB data not found under " << gears::test::shared_dir();
+  gears::test::write_scaled_obj(scan, file("mustard_mm.obj"), 1000.0);
+  reach_task(scan, file("m.json"));
+  reach_task(file("mustard_mm.obj"), file("mm.json"), "--unit mm");
+  ASSERT_FALSE(HasFailure());
+  const auto m = nlohmann::json::parse(gears::test::read_text(file("m.json")));
+  const auto mm = nlohmann::json::parse(gears::test::read_text(file("mm.json")));
+  EXPECT_FALSE(m.contains("obj_mesh_unit"));
+  EXPECT_EQ(mm.at("obj_mesh_unit"), "mm");
+  for (const char* key : {"obj_transl", "wrist_pos"})
+    for (size_t t = 0; t < m.at(key).size(); ++t)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(mm.at(key)[t][c].get<double>(), m.at(key)[t][c].get<double>(), 1e-6)
+            << key << " frame " << t;
+  const gears::test::CliRun as_m =
+      try_run(reach_task_command(file("mustard_mm.obj"), file("x.json")));
+  EXPECT_NE(as_m.code, 0);
+  EXPECT_NE(as_m.err.find("--unit cm or mm"), std::string::npos) << as_m.err;
 }
 
 }  // namespace

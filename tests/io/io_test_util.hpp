@@ -68,6 +68,24 @@ inline void write_text(const std::string& path, const std::string& text) {
   out << text;
 }
 
+/// Copies an OBJ file with every vertex position multiplied by `scale` (a mesh in other units).
+inline void write_scaled_obj(const std::filesystem::path& from, const std::filesystem::path& to,
+                             double scale) {
+  std::ifstream in(from);
+  std::ofstream out(to);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) == 0) {
+      std::istringstream v(line.substr(2));
+      double x = 0, y = 0, z = 0;
+      v >> x >> y >> z;
+      out << "v " << x * scale << ' ' << y * scale << ' ' << z * scale << '\n';
+    } else {
+      out << line << '\n';
+    }
+  }
+}
+
 /// True when /usr/bin/python3 with numpy is available (the tests that need it skip otherwise).
 inline bool have_numpy() {
   static const bool ok = std::system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0;

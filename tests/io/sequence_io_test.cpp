@@ -139,3 +139,42 @@ TEST(SequenceIo, ErrorsNameFileKeyAndFix) {
   msg = error_of([&] { write_sequence(path, nan); });
   EXPECT_NE(msg.find("frame 2"), std::string::npos) << msg;
 }
+
+TEST(SequenceIo, TheMeshUnitTravelsWithTheSequence) {
+  ScratchDir dir;
+  // A 10 cm tetrahedron written in millimetres.
+  Points v(4, 3);
+  v << 0, 0, 0, 100, 0, 0, 0, 100, 0, 0, 0, 100;
+  Faces f(4, 3);
+  f << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  write_mesh(dir.file("tetra.obj"), v, f);
+  Sequence s = make_sequence(3);
+  s.obj_mesh = "tetra.obj";
+
+  // Metres are the default and leave no key behind.
+  const std::string path = dir.file("clip.npz");
+  write_sequence(path, s);
+  EXPECT_FALSE(Npz::load(path).has("obj_mesh_unit"));
+  EXPECT_EQ(read_sequence(path).obj_mesh_unit, "m");
+  EXPECT_FLOAT_EQ(read_sequence_mesh(path, read_sequence(path)).vertices.maxCoeff(), 100.0f);
+
+  s.obj_mesh_unit = "mm";
+  write_sequence(path, s);
+  const Sequence r = read_sequence(path);
+  EXPECT_EQ(r.obj_mesh_unit, "mm");
+  EXPECT_FLOAT_EQ(read_sequence_mesh(path, r).vertices.maxCoeff(), 0.1f);
+
+  // An embedded mesh is in metres whatever the unit says about files.
+  Sequence e = r;
+  e.obj_verts = v;
+  e.obj_faces = f;
+  EXPECT_FLOAT_EQ(read_sequence_mesh(path, e).vertices.maxCoeff(), 100.0f);
+
+  Npz z = sequence_to_npz(s);
+  z.set_string("obj_mesh_unit", "inch");
+  z.save(path);
+  const std::string msg = error_of([&] { read_sequence(path); });
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'obj_mesh_unit'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'inch'"), std::string::npos) << msg;
+}

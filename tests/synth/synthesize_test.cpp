@@ -304,6 +304,14 @@ TEST(ReadTask, JsonTaskMayGiveTheHandShape) {
     return path;
   };
   EXPECT_EQ(read_task(write("none.json", "")).hand_betas.size(), 0);
+  EXPECT_EQ(read_task(write("none.json", "")).obj_mesh_unit, "m");
+  EXPECT_EQ(read_task(write("cm.json", R"(, "obj_mesh_unit": "cm")")).obj_mesh_unit, "cm");
+  try {
+    read_task(write("ft.json", R"(, "obj_mesh_unit": "ft")"));
+    ADD_FAILURE() << "an unknown mesh unit was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("obj_mesh_unit"), std::string::npos) << e.what();
+  }
   const Sequence s = read_task(write("shape.json", R"(, "hand_betas": [0.5, -1, 2])"));
   ASSERT_EQ(s.hand_betas.size(), 3);
   EXPECT_FLOAT_EQ(s.hand_betas[0], 0.5f);

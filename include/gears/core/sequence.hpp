@@ -14,14 +14,15 @@ namespace gears {
 /// All per-frame arrays have T rows.
 struct Sequence {
   double fps = 30.0;
-  std::string side = "right";  ///< "right" or "left"
-  std::string obj_mesh;        ///< mesh path relative to the sequence file; empty if embedded
-  Points obj_verts;            ///< #N by 3 embedded template vertices (optional)
-  Faces obj_faces;             ///< #M by 3 embedded template faces (optional)
-  Points obj_transl;           ///< #T by 3
-  Points obj_orient;           ///< #T by 3 axis-angle
-  Points wrist_pos;            ///< #T by 3
-  Points wrist_orient;         ///< #T by 3 axis-angle
+  std::string side = "right";       ///< "right" or "left"
+  std::string obj_mesh;             ///< mesh path relative to the sequence file; empty if embedded
+  std::string obj_mesh_unit = "m";  ///< length unit of the obj_mesh file: "m", "cm" or "mm"
+  Points obj_verts;                 ///< #N by 3 embedded template vertices (optional)
+  Faces obj_faces;                  ///< #M by 3 embedded template faces (optional)
+  Points obj_transl;                ///< #T by 3
+  Points obj_orient;                ///< #T by 3 axis-angle
+  Points wrist_pos;                 ///< #T by 3
+  Points wrist_orient;              ///< #T by 3 axis-angle
 
   // Hand (optional): MANO/smplx convention, vertices = LBS(β, θ) + transl.
   Eigen::VectorXf hand_betas;  ///< #S

@@ -10,6 +10,8 @@
 
 namespace gears {
 
+struct Sequence;
+
 /// An indexed triangle mesh in metres. Faces are counter-clockwise seen from outside, so the
 /// right-hand normal points out. Derived quantities are computed on demand, not cached, so the
 /// public members can be edited freely.
@@ -26,6 +28,9 @@ struct TriangleMesh {
   /// degenerate faces removed), converted to metres from unit. read_mesh logs its warnings.
   /// Throws gears::Error when the file is missing, unreadable or holds no triangles.
   static TriangleMesh load(const std::string& path, LengthUnit unit = LengthUnit::kMetre);
+  /// The object mesh of a sequence (read_sequence_mesh: embedded, else its obj_mesh file in
+  /// obj_mesh_unit), validated; `sequence_path` is the file obj_mesh is relative to.
+  static TriangleMesh of_sequence(const std::string& sequence_path, const Sequence& seq);
 
   int num_vertices() const { return static_cast<int>(vertices.rows()); }
   int num_faces() const { return static_cast<int>(faces.rows()); }

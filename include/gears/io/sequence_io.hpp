@@ -5,6 +5,7 @@
 #include <string>
 
 #include "gears/core/sequence.hpp"
+#include "gears/io/mesh_io.hpp"
 #include "gears/io/npz.hpp"
 
 namespace gears {
@@ -26,6 +27,9 @@ Npz sequence_to_npz(const Sequence& seq);
 /// The absolute path of the sequence's object mesh: obj_mesh taken relative to the folder of
 /// `sequence_path` (an absolute obj_mesh is returned as is). Throws when obj_mesh is empty.
 std::string resolve_obj_mesh(const std::string& sequence_path, const Sequence& seq);
+/// The sequence's object mesh in metres: the embedded obj_verts/obj_faces, else the obj_mesh
+/// file (resolve_obj_mesh) read in its obj_mesh_unit. Throws as read_mesh does.
+MeshData read_sequence_mesh(const std::string& sequence_path, const Sequence& seq);
 /// `mesh_path` expressed relative to the folder of `sequence_path`, for Sequence::obj_mesh.
 std::string relative_mesh_path(const std::string& mesh_path, const std::string& sequence_path);
 

@@ -59,10 +59,6 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh, Checkpoint& 
                     const HandModel& hand, const SynthesisOptions& options = {},
                     SynthesisTimings* timings = nullptr);
 
-/// The object mesh of a task: embedded obj_verts/obj_faces, else obj_mesh relative to
-/// `task_path`.
-TriangleMesh task_mesh(const Sequence& task, const std::string& task_path);
-
 /// Reads a task: a sequence .npz, or a .json with the same keys (fps, side, obj_mesh,
 /// obj_transl, obj_orient, wrist_pos, wrist_orient as arrays of rows).
 Sequence read_task(const std::string& path);
