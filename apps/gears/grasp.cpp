@@ -54,7 +54,9 @@ void add_grasp_command(CLI::App& app) {
   cmd->add_option("--hand", hand_path, "hand file (default: the shipped open right hand)");
   cmd->add_option("--betas-std", betas_std,
                   "σ of each hand-shape coefficient, drawn per grasp (default 0: the mean hand)");
-  cmd->add_option("--unit", unit, "unit of the mesh file: m, cm or mm (default m)");
+  cmd->add_option("--unit", unit,
+                  "unit of the mesh file: m, cm or mm (default m); the grasp file records it for "
+                  "make-data --static-grasps");
   cmd->add_option("--batch", batch, "candidates optimised at once (default 64)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--max-batches", max_batches, "give up after this many batches (default 16)")
@@ -130,6 +132,7 @@ void add_grasp_command(CLI::App& app) {
                 " below the support plane); raise --max-batches or check that the mesh is "
                 "closed and in metres");
     file.obj_mesh = obj_mesh;
+    if (!mesh_path.empty() && unit != "m") file.obj_mesh_unit = unit;
     file.object = name;
     write_static_grasps(output, file);
     log_info("grasp: " + std::to_string(K) + " grasps of '" + name + "' (" +

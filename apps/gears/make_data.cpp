@@ -98,7 +98,9 @@ void add_make_data_command(CLI::App& app) {
                   "signed-distance grid spacing of grasp synthesis, m (0: each object's extent "
                   "/ 32 within 2.5-5 mm; 0.0025 about doubles thin-walled mugs' acceptance)")
       ->capture_default_str();
-  cmd->add_option("--unit", a.unit, "unit of the mesh files in --objects DIR: m, cm or mm")
+  cmd->add_option("--unit", a.unit,
+                  "unit of the mesh files in --objects DIR, and of a --static-grasps file's "
+                  "mesh when the file does not record one: m, cm or mm")
       ->capture_default_str();
   cmd->add_option("--static-grasps", o.static_grasps,
                   "static grasp file(s) (npz as `gears grasp` writes), one object each");

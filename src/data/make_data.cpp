@@ -379,7 +379,10 @@ TriangleMesh load_object_mesh(const Run& r, const PlannedObject& p, StaticGraspF
   if (p.from_static) {
     *sg = read_static_grasps(p.file);
     const std::string mesh = (fs::path(p.file).parent_path() / sg->obj_mesh).string();
-    const MeshData md = read_mesh(mesh, r.o.unit);
+    // The grasp file's own unit (gears grasp --unit writes it), else make-data's --unit.
+    const LengthUnit unit =
+        sg->obj_mesh_unit.empty() ? r.o.unit : parse_length_unit(sg->obj_mesh_unit);
+    const MeshData md = read_mesh(mesh, unit);
     return TriangleMesh(md.vertices, md.faces);
   }
   const MeshData md = read_mesh(p.file, r.o.unit);
@@ -818,6 +821,12 @@ StaticGraspFile read_static_grasps(const std::string& path) {
   GEARS_CHECK(z.has("obj_mesh"), path,
               ": key 'obj_mesh' is missing (the object's mesh path, relative to this file)");
   f.obj_mesh = z.str("obj_mesh");
+  if (z.has("obj_mesh_unit")) {
+    f.obj_mesh_unit = z.str("obj_mesh_unit");
+    GEARS_CHECK(f.obj_mesh_unit == "m" || f.obj_mesh_unit == "cm" || f.obj_mesh_unit == "mm",
+                path, ": key 'obj_mesh_unit' must be 'm', 'cm' or 'mm', got '", f.obj_mesh_unit,
+                "'");
+  }
   if (z.has("object")) f.object = z.str("object");
   const std::string side = z.has("side") ? z.str("side") : "right";
   GEARS_CHECK(side == "right" || side == "left", path, ": key 'side' must be right or left");
@@ -889,6 +898,7 @@ void write_static_grasps(const std::string& path, const StaticGraspFile& f) {
   z.set("pose", pose);
   z.set("transl", transl);
   z.set_string("obj_mesh", f.obj_mesh);
+  if (!f.obj_mesh_unit.empty()) z.set_string("obj_mesh_unit", f.obj_mesh_unit);
   if (!f.object.empty()) z.set_string("object", f.object);
   z.set_string("side", side);
   z.set("penetration_depth", pd);

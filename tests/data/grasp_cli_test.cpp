@@ -1,6 +1,6 @@
 /// @file
 /// @brief `gears grasp --kind`: a procedural object's grasps in a static grasp file that
-/// make-data reads (the demo scene's path), and the unknown-kind error.
+/// make-data reads (the demo scene's path), a mesh in millimetres, and the unknown-kind error.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -73,6 +73,39 @@ TEST(GraspCli, SdfPitchReachesTheOptimisation) {
       test::run_gears_cli(dir, args + "--sdf-pitch -1 -o '" + dir.file("bad.npz") + "'");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("--sdf-pitch"), std::string::npos) << bad.err;
+}
+
+TEST(GraspCli, AMeshInMillimetresKeepsItsUnitIntoMakeData) {
+  // A 7 cm ball written in mm: the grasp file records the unit, and make-data, given no --unit,
+  // reads the mesh in it, so the dataset's object is 7 cm across again.
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const test::ScratchDir dir;
+  ASSERT_EQ(test::run_gears_cli(dir, "grasp --kind sphere --size 0.07 --count 0 -o '" +
+                                         dir.file("ball.npz") + "'")
+                .code,
+            0);
+  test::write_scaled_obj(dir.file("ball.obj"), dir.file("ball_mm.obj"), 1000.0);
+  const test::CliRun made = test::run_gears_cli(
+      dir, "grasp '" + dir.file("ball_mm.obj") +
+               "' --unit mm --count 1 --batch 8 --max-batches 2 --betas-std 1 -o '" +
+               dir.file("mm.npz") + "'");
+  ASSERT_EQ(made.code, 0) << made.err;
+  const StaticGraspFile f = read_static_grasps(dir.file("mm.npz"));
+  EXPECT_EQ(f.obj_mesh, "ball_mm.obj");
+  EXPECT_EQ(f.obj_mesh_unit, "mm");
+  const test::CliRun data = test::run_gears_cli(
+      dir, "make-data -o '" + dir.file("data") + "' --static-grasps '" + dir.file("mm.npz") +
+               "' --no-left --seed 7");
+  ASSERT_EQ(data.code, 0) << data.err;
+  EXPECT_EQ(data.err.find("m across"), std::string::npos) << data.err;
+  int objects = 0;
+  for (const auto& e : fs::directory_iterator(dir.path() / "data" / "objects")) {
+    const MeshData m = read_mesh(e.path().string());
+    const Vec3 extent = m.vertices.colwise().maxCoeff() - m.vertices.colwise().minCoeff();
+    EXPECT_NEAR(extent.maxCoeff(), 0.07f, 0.002f) << e.path();
+    ++objects;
+  }
+  EXPECT_GE(objects, 1);
 }
 
 }  // namespace

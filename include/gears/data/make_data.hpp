@@ -120,6 +120,9 @@ void merge_datasets(const std::string& output, const std::vector<std::string>& p
 /// FingerBit sets, `stability (N)`, `type (N)` strings.
 struct StaticGraspFile {
   std::string obj_mesh;  ///< as stored (relative to the file)
+  /// Length unit of the obj_mesh file ("m", "cm" or "mm"); "" when the file does not say, and
+  /// make-data then reads the mesh in its --unit.
+  std::string obj_mesh_unit;
   std::string object;    ///< name ("" when absent)
   std::vector<StaticGrasp> grasps;
 };
