@@ -80,8 +80,8 @@ TEST(GraspCli, AMeshInMillimetresKeepsItsUnitIntoMakeData) {
   // reads the mesh in it, so the dataset's object is 7 cm across again.
   if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
   const test::ScratchDir dir;
-  ASSERT_EQ(test::run_gears_cli(dir, "grasp --kind sphere --size 0.07 --count 0 -o '" +
-                                         dir.file("ball.npz") + "'")
+  ASSERT_EQ(test::run_gears_cli(
+                dir, "grasp --kind sphere --size 0.07 --count 0 -o '" + dir.file("ball.npz") + "'")
                 .code,
             0);
   test::write_scaled_obj(dir.file("ball.obj"), dir.file("ball_mm.obj"), 1000.0);
@@ -93,9 +93,9 @@ TEST(GraspCli, AMeshInMillimetresKeepsItsUnitIntoMakeData) {
   const StaticGraspFile f = read_static_grasps(dir.file("mm.npz"));
   EXPECT_EQ(f.obj_mesh, "ball_mm.obj");
   EXPECT_EQ(f.obj_mesh_unit, "mm");
-  const test::CliRun data = test::run_gears_cli(
-      dir, "make-data -o '" + dir.file("data") + "' --static-grasps '" + dir.file("mm.npz") +
-               "' --no-left --seed 7");
+  const test::CliRun data =
+      test::run_gears_cli(dir, "make-data -o '" + dir.file("data") + "' --static-grasps '" +
+                                   dir.file("mm.npz") + "' --no-left --seed 7");
   ASSERT_EQ(data.code, 0) << data.err;
   EXPECT_EQ(data.err.find("m across"), std::string::npos) << data.err;
   int objects = 0;

@@ -123,7 +123,7 @@ struct StaticGraspFile {
   /// Length unit of the obj_mesh file ("m", "cm" or "mm"); "" when the file does not say, and
   /// make-data then reads the mesh in its --unit.
   std::string obj_mesh_unit;
-  std::string object;    ///< name ("" when absent)
+  std::string object;  ///< name ("" when absent)
   std::vector<StaticGrasp> grasps;
 };
 
