@@ -60,7 +60,7 @@ void Sequence::validate(const std::string& where) const {
   GEARS_CHECK(
       !obj_mesh.empty() || obj_verts.rows() > 0, where,
       ": no object mesh: set 'obj_mesh' to a mesh path or embed 'obj_verts' and 'obj_faces'");
-  GEARS_CHECK(obj_mesh_unit == "m" || obj_mesh_unit == "cm" || obj_mesh_unit == "mm", where,
+  GEARS_CHECK(is_mesh_unit(obj_mesh_unit), where,
               ": key 'obj_mesh_unit' must be 'm', 'cm' or 'mm' (the unit of the obj_mesh file), "
               "got '",
               obj_mesh_unit, "'");
@@ -78,6 +78,10 @@ Sequence task_of(const Sequence& clip, bool keep_shape) {
   s.joints_init.resize(0, 63);
   s.verts.resize(0, 0);
   return s;
+}
+
+bool is_mesh_unit(const std::string& unit) {
+  return unit == "m" || unit == "cm" || unit == "mm";
 }
 
 }  // namespace gears

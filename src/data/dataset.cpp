@@ -136,10 +136,6 @@ std::string Dataset::mesh_path(int i) const {
   return resolve_obj_mesh(p, read_sequence(p));
 }
 
-TriangleMesh Dataset::mesh(int i) const {
-  return TriangleMesh::of_sequence(path(i), read(i));
-}
-
 std::vector<SequenceWindow> Dataset::windows(const std::vector<int>& seqs, int length,
                                              int stride) const {
   GEARS_CHECK(length > 0 && stride > 0, "dataset windows: length and stride must be positive, got ",

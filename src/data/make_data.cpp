@@ -823,7 +823,7 @@ StaticGraspFile read_static_grasps(const std::string& path) {
   f.obj_mesh = z.str("obj_mesh");
   if (z.has("obj_mesh_unit")) {
     f.obj_mesh_unit = z.str("obj_mesh_unit");
-    GEARS_CHECK(f.obj_mesh_unit == "m" || f.obj_mesh_unit == "cm" || f.obj_mesh_unit == "mm", path,
+    GEARS_CHECK(is_mesh_unit(f.obj_mesh_unit), path,
                 ": key 'obj_mesh_unit' must be 'm', 'cm' or 'mm', got '", f.obj_mesh_unit, "'");
   }
   if (z.has("object")) f.object = z.str("object");

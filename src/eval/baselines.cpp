@@ -186,7 +186,7 @@ NearestNeighbourRetrieval::NearestNeighbourRetrieval(const Dataset& dataset,
     const std::string key = dataset.entry(id).object + "/" + raw.side;
     auto it = objects.find(key);
     if (it == objects.end()) {
-      TriangleMesh mesh = dataset.mesh(id);
+      TriangleMesh mesh = TriangleMesh::of_sequence(dataset.path(id), raw);
       if (raw.side == "left") mesh = mirror_mesh(mesh);
       const ObjectSurface surface(mesh, options.surface_samples, options.seed);
       it =

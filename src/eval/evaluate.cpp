@@ -268,7 +268,7 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
     const std::string key = entry.object + "/" + raw.side;
     auto it = objects.find(key);
     if (it == objects.end()) {
-      TriangleMesh mesh = dataset.mesh(id);
+      TriangleMesh mesh = TriangleMesh::of_sequence(dataset.path(id), raw);
       if (raw.side == "left") mesh = mirror_mesh(mesh);
       it = objects.emplace(key, std::make_unique<EvalObject>(std::move(mesh), options.metrics))
                .first;

@@ -10,6 +10,7 @@
 #include "gears/data/mirror.hpp"
 #include "gears/hand/ik.hpp"
 #include "gears/hand/pose_hand.hpp"
+#include "gears/io/sequence_io.hpp"
 
 namespace gears {
 
@@ -118,9 +119,11 @@ TrainingSet load_training_set(const std::string& dataset_dir, const std::string&
     // The "w/o synthetic" ablation keeps only captured (imported) clips, not those made from
     // static grasps (paper §3.5).
     if (!config.data.use_synthetic && e.grasp >= 0) continue;
-    const std::string mesh = dataset.mesh_path(i);
-    if (!meshes.count(mesh)) meshes.emplace(mesh, dataset.mesh(i));
-    set.add(dataset.read(i), dataset.path(i), mesh, meshes.at(mesh), config, hand);
+    const std::string path = dataset.path(i);
+    const Sequence seq = dataset.read(i);
+    const std::string mesh = resolve_obj_mesh(path, seq);
+    if (!meshes.count(mesh)) meshes.emplace(mesh, TriangleMesh::of_sequence(path, seq));
+    set.add(seq, path, mesh, meshes.at(mesh), config, hand);
     bar.tick();
   }
   return set;

@@ -59,4 +59,7 @@ struct Sequence {
 /// hand_transl, joints, joints_init, verts), and without hand_betas unless `keep_shape`.
 Sequence task_of(const Sequence& clip, bool keep_shape = false);
 
+/// True for the unit names a mesh file may be given in: "m", "cm" or "mm" (obj_mesh_unit).
+bool is_mesh_unit(const std::string& unit);
+
 }  // namespace gears

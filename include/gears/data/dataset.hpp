@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "gears/core/sequence.hpp"
-#include "gears/geometry/triangle_mesh.hpp"
 #include "gears/hand/hand_model.hpp"
 
 namespace gears {
@@ -90,8 +89,6 @@ class Dataset {
   Sequence read(int i) const;
   /// The absolute path of sequence i's object mesh.
   std::string mesh_path(int i) const;
-  /// Sequence i's object mesh in metres (TriangleMesh::of_sequence).
-  TriangleMesh mesh(int i) const;
 
   /// Windows of `length` frames every `stride` frames over the given sequences (the authors'
   /// 30 / 15): starts 0, stride, … while start + length ≤ frames; sequences shorter than one
