@@ -17,8 +17,8 @@ A mesh in centimetres or millimetres (a scan, a CAD export) stays as it is: give
 and the task says so to gears (obj_mesh_unit).
 
 The task's keys (docs: README "Your own scene"; DESIGN §3-4): fps, side, obj_mesh (relative to
-the JSON file), obj_mesh_unit when not metres, and per frame obj_transl, obj_orient, wrist_pos, wrist_orient, in metres and
-axis-angle, world z up. The hand's own rest frame has the fingers along -x, the thumb along +z
+the JSON file), obj_mesh_unit when not metres, and per frame obj_transl, obj_orient, wrist_pos,
+wrist_orient, in metres and axis-angle, world z up. The hand's own rest frame has the fingers along -x, the thumb along +z
 and the palm facing -y; here the wrist is turned by 180 degrees about z, so the palm faces +y
 (the object), the fingers point along +x and the thumb up.
 """
