@@ -28,7 +28,7 @@ namespace gears::cli {
 namespace {
 
 struct BenchArgs {
-  std::string task, mesh, model, hand, json;
+  std::string task, mesh, unit, model, hand, json;
   std::vector<std::string> cases{"synthesis", "penetration", "paper-size", "streaming"};
   int frames = 120, repeat = 3, threads = 0;
 };
@@ -162,10 +162,9 @@ void run(const BenchArgs& a) {
   Checkpoint paper_size;
   const HandModel hand = load_hand_or_default(a.hand, "right");
   // The scene: the user's task when given, else the benchmark mug.
-  const Sequence task = a.task.empty() ? mug_reach_and_carry(a.frames) : read_task(a.task);
-  const TriangleMesh mesh = !a.mesh.empty()   ? TriangleMesh::load(a.mesh)
-                            : !a.task.empty() ? TriangleMesh::of_sequence(a.task, task)
-                                              : bench_mug();
+  Sequence task = a.task.empty() ? mug_reach_and_carry(a.frames) : read_task(a.task);
+  const TriangleMesh mesh =
+      a.task.empty() ? bench_mug() : task_object(a.task, task, a.mesh, a.unit);
   const int frames = task.num_frames();
 
   // One untimed run per case first: caches, lazy initialisation and page faults.
@@ -233,6 +232,11 @@ void add_bench_command(CLI::App& app) {
                                "Time this task (sequence .npz or .json, as for synthesize) instead "
                                "of the benchmark mug");
   cmd->add_option("--mesh", a.mesh, "The task's object mesh (default: the task's obj_mesh)")
+      ->needs(task);
+  cmd->add_option("--unit", a.unit,
+                  "Length unit of the task's mesh file: m, cm or mm (default: the task's "
+                  "obj_mesh_unit, else m)")
+      ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->needs(task);
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");

@@ -64,7 +64,7 @@ void add_grasp_command(CLI::App& app) {
   cmd->add_option("--threads", threads, "LibTorch threads (default 2)")->check(CLI::PositiveNumber);
   cmd->add_option("--sdf-pitch", sdf_pitch,
                   "spacing of the signed-distance grid the optimisation reads, m (default 0: "
-                  "the object's extent / 32 within 2.5-5 mm; finer for thin walls)");
+                  "2.5 mm, finer than a mug's wall)");
   cmd->callback([] {
     namespace fs = std::filesystem;
     GEARS_CHECK(mesh_path.empty() != kind.empty(),

@@ -95,8 +95,8 @@ void add_make_data_command(CLI::App& app) {
                   "σ of each hand-shape coefficient, drawn per grasp (0: the mean hand)")
       ->capture_default_str();
   cmd->add_option("--sdf-pitch", o.grasp.sdf_pitch,
-                  "signed-distance grid spacing of grasp synthesis, m (0: each object's extent "
-                  "/ 32 within 2.5-5 mm; 0.0025 about doubles thin-walled mugs' acceptance)")
+                  "signed-distance grid spacing of grasp synthesis, m (0: 2.5 mm, finer than a "
+                  "mug's wall)")
       ->capture_default_str();
   cmd->add_option("--unit", a.unit,
                   "unit of the mesh files in --objects DIR, and of a --static-grasps file's "

@@ -29,13 +29,7 @@ struct SynthesizeArgs {
 
 void run(const SynthesizeArgs& a) {
   Sequence task = read_task(a.task);
-  if (!a.unit.empty()) task.obj_mesh_unit = a.unit;
-  if (!a.mesh.empty()) {  // replaces the task's mesh, embedded or not
-    task.obj_mesh = fs::absolute(a.mesh).string();
-    task.obj_verts.resize(0, 3);
-    task.obj_faces.resize(0, 3);
-  }
-  const TriangleMesh mesh = TriangleMesh::of_sequence(a.task, task);
+  const TriangleMesh mesh = task_object(a.task, task, a.mesh, a.unit);
   Checkpoint ckpt =
       load_checkpoint(a.model.empty() ? shipped_model("synthesize") : a.model,
                       a.device.empty() ? std::nullopt : std::optional<std::string>(a.device));

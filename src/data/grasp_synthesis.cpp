@@ -284,8 +284,13 @@ namespace detail {
 
 namespace {
 
-float sdf_pitch_for(float extent, const GraspSynthesisOptions& options) {
-  return options.sdf_pitch > 0 ? options.sdf_pitch : std::clamp(extent / 32.0f, 0.0025f, 0.005f);
+/// The automatic SDF pitch (m): finer than a 12 cm mug's wall, which the earlier rule (the
+/// object's extent / 32 within 2.5-5 mm, 3.75 mm for that mug) let fingers pass through, to be
+/// rejected by the exact checks afterwards (docs/DATA.md, "SDF pitch and thin walls").
+constexpr float kAutoSdfPitch = 0.0025f;
+
+float sdf_pitch_for(const GraspSynthesisOptions& options) {
+  return options.sdf_pitch > 0 ? options.sdf_pitch : kAutoSdfPitch;
 }
 
 }  // namespace
@@ -299,7 +304,7 @@ GraspScene::GraspScene(const HandModel& hand_, const TriangleMesh& object,
       extent(object.extent().maxCoeff()),
       support_z(options_.support_plane ? support_plane_z(object)
                                        : -std::numeric_limits<float>::infinity()),
-      grid(SdfGrid::build(query, sdf_pitch_for(extent, options_), 0.01f)),
+      grid(SdfGrid::build(query, sdf_pitch_for(options_), 0.01f)),
       optimizer(hand_, info, grid, options_, support_z),
       m_reach_pose(mean_hand_pose(hand_)) {}
 

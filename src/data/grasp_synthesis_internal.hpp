@@ -73,7 +73,7 @@ StaticGrasp grasp_of(const GraspResult& result, const GraspInit& init, const std
 class GraspScene {
  public:
   /// Analyses `hand` (a right hand), builds `object`'s SDF grid (options.sdf_pitch, else
-  /// extent / 32 in [2.5, 5] mm) and the optimiser. `object` must outlive the scene.
+  /// 2.5 mm) and the optimiser. `object` must outlive the scene.
   GraspScene(const HandModel& hand, const TriangleMesh& object,
              const GraspSynthesisOptions& options);
 

@@ -263,13 +263,14 @@ MeshData read_mesh(const std::string& path, LengthUnit unit) {
     warn(&m,
          path + ": the mesh is " + size.str() + " m across, read as " + unit_name(unit) +
              "; if the file is in smaller units, give the unit (--unit cm or mm of gears grasp, "
-             "make-data, synthesize, export and info; obj_mesh_unit in a task) or convert the "
-             "mesh to metres");
+             "make-data, synthesize, bench, export and info; obj_mesh_unit in a task) or convert "
+             "the mesh to metres");
   } else if (largest < 0.005) {
     warn(&m,
          path + ": the mesh is only " + size.str() + " m across, read as " + unit_name(unit) +
              "; if the file is in larger units, give the unit (--unit of gears grasp, make-data, "
-             "synthesize, export and info; obj_mesh_unit in a task) or convert the mesh to metres");
+             "synthesize, bench, export and info; obj_mesh_unit in a task) or convert the mesh to "
+             "metres");
   }
   return m;
 }

@@ -70,6 +70,17 @@ Sequence read_task(const std::string& path) {
   return s;
 }
 
+TriangleMesh task_object(const std::string& task_path, Sequence& task, const std::string& mesh,
+                         const std::string& unit) {
+  if (!unit.empty()) task.obj_mesh_unit = unit;
+  if (!mesh.empty()) {
+    task.obj_mesh = fs::absolute(mesh).string();
+    task.obj_verts.resize(0, 3);
+    task.obj_faces.resize(0, 3);
+  }
+  return TriangleMesh::of_sequence(task_path, task);
+}
+
 Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoint& ckpt,
                     const HandModel& hand_in, const SynthesisOptions& options,
                     SynthesisTimings* timings) {

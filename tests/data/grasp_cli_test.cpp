@@ -52,23 +52,31 @@ TEST(GraspCli, ProceduralKindToStaticGraspFile) {
 }
 
 TEST(GraspCli, SdfPitchReachesTheOptimisation) {
-  // A 12 cm ball: automatic pitch 3.75 mm; 2.5 mm reads another grid, so other grasps.
+  // A 12 cm ball: the automatic pitch is 2.5 mm; 3.75 mm (the old rule's for this ball) reads
+  // another grid, so other grasps, and 0.0025 is the automatic grid itself, so the same grasp.
   if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
   const test::ScratchDir dir;
   const std::string args =
       "grasp --kind sphere --size 0.12 --count 1 --batch 8 --max-batches 2 --seed 4 --threads 1 ";
-  const test::CliRun coarse = test::run_gears_cli(dir, args + "-o '" + dir.file("auto.npz") + "'");
-  ASSERT_EQ(coarse.code, 0) << coarse.err;
-  const test::CliRun fine =
-      test::run_gears_cli(dir, args + "--sdf-pitch 0.0025 -o '" + dir.file("fine.npz") + "'");
-  ASSERT_EQ(fine.code, 0) << fine.err;
-  EXPECT_NE((fine.out + fine.err).find("rejected:"), std::string::npos)
-      << fine.out << fine.err;  // the breakdown
+  const test::CliRun automatic =
+      test::run_gears_cli(dir, args + "-o '" + dir.file("auto.npz") + "'");
+  ASSERT_EQ(automatic.code, 0) << automatic.err;
+  const test::CliRun coarser =
+      test::run_gears_cli(dir, args + "--sdf-pitch 0.00375 -o '" + dir.file("coarse.npz") + "'");
+  ASSERT_EQ(coarser.code, 0) << coarser.err;
+  EXPECT_NE((coarser.out + coarser.err).find("rejected:"), std::string::npos)
+      << coarser.out << coarser.err;  // the breakdown
+  const test::CliRun same =
+      test::run_gears_cli(dir, args + "--sdf-pitch 0.0025 -o '" + dir.file("same.npz") + "'");
+  ASSERT_EQ(same.code, 0) << same.err;
   const StaticGraspFile a = read_static_grasps(dir.file("auto.npz"));
-  const StaticGraspFile b = read_static_grasps(dir.file("fine.npz"));
+  const StaticGraspFile b = read_static_grasps(dir.file("coarse.npz"));
+  const StaticGraspFile c = read_static_grasps(dir.file("same.npz"));
   ASSERT_EQ(a.grasps.size(), 1u);
   ASSERT_EQ(b.grasps.size(), 1u);
+  ASSERT_EQ(c.grasps.size(), 1u);
   EXPECT_GT((a.grasps[0].pose - b.grasps[0].pose).cwiseAbs().maxCoeff(), 1e-4f);
+  EXPECT_EQ(a.grasps[0].pose, c.grasps[0].pose);
   const test::CliRun bad =
       test::run_gears_cli(dir, args + "--sdf-pitch -1 -o '" + dir.file("bad.npz") + "'");
   EXPECT_EQ(bad.code, 2);

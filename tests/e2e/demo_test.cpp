@@ -1,7 +1,8 @@
 /// @file
 /// @brief The README's first command, scripts/demo, end to end on the built CLI: the shipped
 /// grasp becomes a clip, the shipped model synthesizes the hand, and what it writes holds up;
-/// `synthesize --glb` on the same scene; the scene's mesh in millimetres with `--unit mm`.
+/// `synthesize --glb` on the same scene; the scene's mesh in millimetres with `--unit mm`
+/// (synthesize and bench).
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -97,6 +98,16 @@ TEST(Demo, SynthesizesTheShippedSceneAndReportsIt) {
             std::string::npos)
       << as_m.err;
   EXPECT_GT(max_joint_gap(gears::read_sequence(dir.file("as_m.npz")), in_m), 5e-3f);
+  // bench reads the task's mesh as synthesize does: --unit mm, no warning of a 100 m object.
+  const gears::test::CliRun bench_mm = gears::test::run_captured(
+      dir, cli + "bench '" + scene.string() + "' --mesh '" + dir.file("mug_mm.obj") +
+               "' --unit mm --cases synthesis --repeat 1 --json '" + dir.file("bench.json") + "'");
+  ASSERT_EQ(bench_mm.code, 0) << bench_mm.err;
+  EXPECT_EQ(bench_mm.err.find("m across"), std::string::npos) << bench_mm.err;
+  const gears::test::CliRun bench_m = gears::test::run_captured(
+      dir, cli + "bench '" + scene.string() + "' --mesh '" + dir.file("mug_mm.obj") +
+               "' --cases synthesis --repeat 1 --json '" + dir.file("bench.json") + "'");
+  EXPECT_NE(bench_m.err.find("synthesize, bench, export"), std::string::npos) << bench_m.err;
   const gears::test::CliRun bad_unit = gears::test::run_captured(
       dir, cli + "synthesize '" + scene.string() + "' --unit inch -o '" + dir.file("x.npz") + "'");
   EXPECT_EQ(bad_unit.code, 2) << bad_unit.err;

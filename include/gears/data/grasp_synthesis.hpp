@@ -45,7 +45,7 @@ struct GraspSynthesisOptions {
   /// finger to the surface (a four-finger pinch); smaller ones are pinched with three.
   float four_finger_extent = 0.1f;
   float betas_std = 0.0f;        ///< hand shape drawn from N(0, std²) per candidate (0: mean)
-  float sdf_pitch = 0.0f;        ///< SDF grid spacing (m); 0 picks extent / 32 in [2.5, 5] mm
+  float sdf_pitch = 0.0f;        ///< SDF grid spacing (m); 0: 2.5 mm
   int sample_vertices = 700;     ///< hand vertices in the penetration term (exact check later)
   float dedup_distance = 0.01f;  ///< m, mean joint distance under which grasps are duplicates
   /// Approach directions (outward surface normals at the sampled contact point) with a lower

@@ -62,5 +62,11 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh, Checkpoint& 
 /// Reads a task: a sequence .npz, or a .json with the same keys (fps, side, obj_mesh,
 /// obj_transl, obj_orient, wrist_pos, wrist_orient as arrays of rows).
 Sequence read_task(const std::string& path);
+/// The task's object in metres, after what `--mesh` and `--unit` of synthesize and bench do to
+/// the task: a non-empty `mesh` (a file) replaces the task's mesh, an embedded one too; a
+/// non-empty `unit` (m, cm, mm) becomes the task's obj_mesh_unit. `task_path` resolves a
+/// relative obj_mesh (TriangleMesh::of_sequence).
+TriangleMesh task_object(const std::string& task_path, Sequence& task, const std::string& mesh,
+                         const std::string& unit);
 
 }  // namespace gears
