@@ -232,6 +232,14 @@ int NearestNeighbourRetrieval::size() const {
   return static_cast<int>(m_impl->descriptors.rows());
 }
 
+int NearestNeighbourRetrieval::sequences() const {
+  return static_cast<int>(m_impl->betas.size());
+}
+
+int NearestNeighbourRetrieval::frame_step() const {
+  return m_impl->options.frame_step;
+}
+
 std::vector<int> NearestNeighbourRetrieval::nearest(const Sequence& task,
                                                     const EvalObject& object) const {
   const Impl& m = *m_impl;
@@ -286,8 +294,13 @@ HandMotion NearestNeighbourRetrieval::predict(const Sequence& task,
 
 MethodGroup retrieval_method(const NearestNeighbourRetrieval& retrieval) {
   MethodGroup g;
+  // The database's size belongs in the report: the baseline is only as good as what it holds.
   g.methods.push_back({"nearest neighbour",
-                       "training hand of the nearest cube-sensor descriptor, on the given wrist"});
+                       "training hand of the nearest cube-sensor descriptor, on the given "
+                       "wrist (database: " +
+                           std::to_string(retrieval.size()) + " frames of " +
+                           std::to_string(retrieval.sequences()) + " training clips, every " +
+                           std::to_string(retrieval.frame_step()) + ". frame)"});
   const NearestNeighbourRetrieval* r = &retrieval;
   g.predict = [r](const Sequence& task, const EvalObject& object) {
     return std::vector<HandMotion>{r->predict(task, object)};

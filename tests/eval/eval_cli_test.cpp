@@ -134,6 +134,10 @@ TEST(EvalRetrieval, FindsATrainingFramesOwnHand) {
   int frames = 0;
   for (int id : train) frames += ds.entry(id).frames;
   EXPECT_EQ(nn.size(), frames);
+  EXPECT_EQ(nn.sequences(), static_cast<int>(train.size()));
+  EXPECT_NE(retrieval_method(nn).methods[0].description.find(
+                std::to_string(frames) + " frames of " + std::to_string(train.size())),
+            std::string::npos);
   // A training clip as the query: every frame's descriptor is in the database, so the
   // retrieved hand is the clip's own (or its mirror twin's, which is the same right hand).
   const Sequence clip = right_handed(ds.read(train[1]), hand);

@@ -93,6 +93,10 @@ class NearestNeighbourRetrieval {
 
   /// Frames in the database.
   int size() const;
+  /// Clips the frames come from.
+  int sequences() const;
+  /// Every how many frames of a clip entered the database (RetrievalOptions::frame_step).
+  int frame_step() const;
   /// Index (into the database, in build order) of the nearest frame per task frame.
   std::vector<int> nearest(const Sequence& task, const EvalObject& object) const;
   /// The retrieved hands placed on the task's wrists.
