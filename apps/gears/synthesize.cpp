@@ -2,7 +2,6 @@
 /// @brief `gears synthesize TASK -o OUT.npz`: hand poses that grasp the object along the given
 /// hand and object trajectories (DESIGN §1).
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
@@ -11,8 +10,6 @@
 #include "gears/hand/default_hand.hpp"
 #include "gears/io/sequence_io.hpp"
 #include "gears/synth/synthesize.hpp"
-
-namespace fs = std::filesystem;
 
 namespace gears::cli {
 

@@ -299,8 +299,9 @@ MethodGroup retrieval_method(const NearestNeighbourRetrieval& retrieval) {
                        "training hand of the nearest cube-sensor descriptor, on the given "
                        "wrist (database: " +
                            std::to_string(retrieval.size()) + " frames of " +
-                           std::to_string(retrieval.sequences()) + " training clips, every " +
-                           std::to_string(retrieval.frame_step()) + ". frame)"});
+                           std::to_string(retrieval.sequences()) +
+                           " training clips, one in every " +
+                           std::to_string(retrieval.frame_step()) + " frames)"});
   const NearestNeighbourRetrieval* r = &retrieval;
   g.predict = [r](const Sequence& task, const EvalObject& object) {
     return std::vector<HandMotion>{r->predict(task, object)};

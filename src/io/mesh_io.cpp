@@ -259,18 +259,17 @@ MeshData read_mesh(const std::string& path, LengthUnit unit) {
   const double largest = extent.maxCoeff();
   std::ostringstream size;
   size << largest;
+  // The commands with --unit, named in both warnings below.
+  const std::string unit_commands =
+      "gears grasp, make-data, synthesize, bench, export and info; obj_mesh_unit in a task";
   if (largest > 2.0) {
-    warn(&m,
-         path + ": the mesh is " + size.str() + " m across, read as " + unit_name(unit) +
-             "; if the file is in smaller units, give the unit (--unit cm or mm of gears grasp, "
-             "make-data, synthesize, bench, export and info; obj_mesh_unit in a task) or convert "
-             "the mesh to metres");
+    warn(&m, path + ": the mesh is " + size.str() + " m across, read as " + unit_name(unit) +
+                 "; if the file is in smaller units, give the unit (--unit cm or mm of " +
+                 unit_commands + ") or convert the mesh to metres");
   } else if (largest < 0.005) {
-    warn(&m,
-         path + ": the mesh is only " + size.str() + " m across, read as " + unit_name(unit) +
-             "; if the file is in larger units, give the unit (--unit of gears grasp, make-data, "
-             "synthesize, bench, export and info; obj_mesh_unit in a task) or convert the mesh to "
-             "metres");
+    warn(&m, path + ": the mesh is only " + size.str() + " m across, read as " + unit_name(unit) +
+                 "; if the file is in larger units, give the unit (--unit of " + unit_commands +
+                 ") or convert the mesh to metres");
   }
   return m;
 }
