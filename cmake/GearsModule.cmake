@@ -1,5 +1,8 @@
 # gears_module(NAME DEPS ...): a static library gears_NAME (alias gears::NAME) from every
 # src/NAME/*.cpp, with the public headers in include/, strict warnings on our code only.
+# EXCEPT f.cpp ... leaves those files of src/NAME out; PART_OF DIR SOURCES f.cpp ... builds a
+# library of those files of src/DIR alone (a module split in two libraries, e.g. the hand's
+# LibTorch half, so that programs which use none of it need not load LibTorch).
 set(GEARS_MODULES "" CACHE INTERNAL "")
 
 function(gears_warnings target)
@@ -7,8 +10,16 @@ function(gears_warnings target)
 endfunction()
 
 function(gears_module name)
-  cmake_parse_arguments(M "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
-  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+  cmake_parse_arguments(M "" "PART_OF" "DEPS;PRIVATE_DEPS;EXCEPT;SOURCES" ${ARGN})
+  if(M_PART_OF)
+    set(srcs ${M_SOURCES})
+    list(TRANSFORM srcs PREPEND ${PROJECT_SOURCE_DIR}/src/${M_PART_OF}/)
+  else()
+    file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
+    foreach(f ${M_EXCEPT})
+      list(REMOVE_ITEM srcs ${PROJECT_SOURCE_DIR}/src/${name}/${f})
+    endforeach()
+  endif()
   if(NOT srcs)
     # A module whose sources are still to come: headers only, so dependants still configure.
     add_library(gears_${name} INTERFACE)

@@ -6,7 +6,18 @@ set_target_properties(gears_main PROPERTIES OUTPUT_NAME gears-main)
 target_link_libraries(gears_main PRIVATE gears::gears CLI11::CLI11 ${GEARS_MALLOC_LIB})
 gears_warnings(gears_main)
 
+# gears-light: the commands that need no LibTorch (launcher/program_for.hpp lists them), the same
+# sources as in gears-main. It links the hand module's Eigen half alone (src/hand/CMakeLists.txt),
+# so it starts in milliseconds: gears-main loads LibTorch first, about a second.
+set(light_srcs main.cpp commands.cpp export.cpp info.cpp render.cpp view.cpp hand.cpp
+    hand_make.cpp hand_pose.cpp)
+list(TRANSFORM light_srcs PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+add_executable(gears_light ${light_srcs})
+set_target_properties(gears_light PROPERTIES OUTPUT_NAME gears-light)
+target_link_libraries(gears_light PRIVATE gears::io gears::geometry gears::hand CLI11::CLI11)
+gears_warnings(gears_light)
+
 add_executable(gears launcher/gears_launcher.cpp)
 target_link_libraries(gears PRIVATE gears::core)
 gears_warnings(gears)
-add_dependencies(gears gears_main)
+add_dependencies(gears gears_main gears_light)

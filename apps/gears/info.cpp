@@ -1,10 +1,12 @@
 /// @file
 /// @brief `gears info FILE`: a summary of any file gears reads.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
 #include "commands.hpp"
 #include "gears/core/error.hpp"
+#include "gears/geometry/triangle_mesh.hpp"
 #include "gears/io/file_info.hpp"
 #include "gears/io/mesh_io.hpp"
 
@@ -12,11 +14,25 @@ namespace gears::cli {
 
 namespace {
 
-/// Extension point for mesh checks beyond what io knows (geometry: watertightness,
-/// manifoldness, volume). Prints extra "  name  value" lines for `mesh`.
+/// The mesh as geometry code reads it: edges used by one face (open), by more than two
+/// (non-manifold) or in the same direction by both (orientation flips); the enclosed volume
+/// when it is closed. The inside test behind penetration depth and intersection volume votes
+/// over ray parities (geometry/mesh_query.hpp), so small holes are fine and large ones are not.
 void print_mesh_geometry_checks(const MeshData& mesh, std::ostream& out) {
-  (void)mesh;
-  (void)out;
+  const TriangleMesh m(mesh.vertices, mesh.faces);
+  const int open = m.open_edge_count(), non_manifold = m.non_manifold_edge_count(),
+            flipped = m.inconsistent_edge_count();
+  out << "  edges     " << open << " open, " << non_manifold << " non-manifold, " << flipped
+      << " with flipped orientation\n";
+  if (open > 0) {
+    out << "  closed    no: inside tests (penetration, intersection volume) vote over rays, "
+           "which small holes barely change; large openings make them wrong\n";
+  } else if (flipped > 0) {
+    out << "  closed    yes, but its faces do not agree on a side: no volume\n";
+  } else {
+    out << "  closed    yes, volume " << std::abs(m.volume()) * 1e6 << " cm^3"
+        << (m.volume() < 0 ? " (the faces point inwards)" : "") << '\n';
+  }
 }
 
 void run_info(const std::string& path, const std::string& unit) {
@@ -39,6 +55,9 @@ void run_info(const std::string& path, const std::string& unit) {
     case FileKind::kJson:
       std::cout << describe_json(path);
       return;
+    case FileKind::kCheckpoint:
+      std::cout << describe_checkpoint(path);
+      return;
     case FileKind::kMesh: {
       const MeshData mesh = read_mesh(path, parse_length_unit(unit));
       std::cout << describe_mesh(path, mesh);
@@ -48,16 +67,16 @@ void run_info(const std::string& path, const std::string& unit) {
     case FileKind::kUnknown:
       break;
   }
-  GEARS_FAIL(path, ": unknown file type; gears info reads .npz, .npy, .json and meshes ",
-             "(.obj, .ply, .stl, .off, .gltf, .glb)");
+  GEARS_FAIL(path, ": unknown file type; gears info reads .npz, .npy, .json, .ckpt and ",
+             "meshes (.obj, .ply, .stl, .off, .gltf, .glb)");
 }
 
 void add_info_command(CLI::App& app) {
   auto* cmd =
-      app.add_subcommand("info", "Summarise a file gears reads (npz, npy, mesh, JSON, dataset)");
+      app.add_subcommand("info", "Summarise a file gears reads (npz, npy, mesh, JSON, checkpoint, dataset)");
   static std::string path;
   static std::string unit = "m";
-  cmd->add_option("FILE", path, "npz/npy file, mesh file, JSON file or dataset folder")->required();
+  cmd->add_option("FILE", path, "npz/npy file, mesh file, JSON file, checkpoint (.ckpt) or dataset folder")->required();
   cmd->add_option("--unit", unit, "Length unit of a mesh file: m, cm or mm")
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->capture_default_str();

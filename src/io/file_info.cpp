@@ -10,6 +10,7 @@
 #include "gears/core/error.hpp"
 #include "gears/io/json.hpp"
 #include "gears/io/npz.hpp"
+#include "zip_archive.hpp"
 
 namespace gears {
 
@@ -20,6 +21,12 @@ std::string lower_ext(const std::string& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
+}
+
+std::string megabytes(std::uint64_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.2f", static_cast<double>(bytes) / 1e6);
+  return buf;
 }
 
 std::string number(double v) {
@@ -55,6 +62,25 @@ void array_line(std::ostringstream& out, const std::string& key, const NpyArray&
   out << line << '\n';
 }
 
+/// "  key  value" lines of a JSON object's leaves, nested keys joined by dots.
+void leaf_lines(std::ostringstream& out, const nlohmann::json& j, const std::string& prefix) {
+  for (const auto& item : j.items()) {
+    const std::string key = prefix.empty() ? item.key() : prefix + "." + item.key();
+    if (item.value().is_object() && !item.value().empty()) {
+      leaf_lines(out, item.value(), key);
+    } else {
+      out << "  " << key << "  " << item.value().dump() << '\n';
+    }
+  }
+}
+
+/// The JSON object an archive entry holds, or null when it holds none.
+nlohmann::json json_object_in(const std::string& bytes) {
+  if (bytes.empty() || bytes.front() != '{') return nullptr;
+  nlohmann::json j = nlohmann::json::parse(bytes, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() ? j : nullptr;
+}
+
 }  // namespace
 
 FileKind file_kind(const std::string& path) {
@@ -62,6 +88,7 @@ FileKind file_kind(const std::string& path) {
   if (ext == ".npz") return FileKind::kNpz;
   if (ext == ".npy") return FileKind::kNpy;
   if (ext == ".json") return FileKind::kJson;
+  if (ext == ".ckpt") return FileKind::kCheckpoint;
   for (const char* m : {".obj", ".ply", ".stl", ".off", ".gltf", ".glb"}) {
     if (ext == m) return FileKind::kMesh;
   }
@@ -141,6 +168,45 @@ std::string describe_json(const std::string& path) {
     }
     out << '\n';
   }
+  return out.str();
+}
+
+std::string describe_checkpoint(const std::string& path) {
+  // A torch archive (torch::serialize::OutputArchive): the pickled record data.pkl names the
+  // entries (checkpoint.hpp's keys) and every tensor's bytes are an entry <root>/data/<n>. The
+  // config and the metadata are the two tensors that hold JSON objects; only the config has
+  // "sensors". What is read here is the bytes, so LibTorch need not load.
+  const ZipReader zip(path, "a gears checkpoint");
+  const std::string not_ours =
+      ": is not a gears checkpoint (write one with gears train or save_checkpoint)";
+  nlohmann::json config, meta;
+  bool tagged = false;
+  std::uint64_t tensor_bytes = 0;
+  size_t tensors = 0;
+  for (size_t i = 0; i < zip.entries().size(); ++i) {
+    const ZipReader::Entry& e = zip.entries()[i];
+    const std::string name = e.name.substr(e.name.find('/') + 1);
+    if (name == "data.pkl") {
+      tagged = zip.read(i).find("gears_checkpoint_format") != std::string::npos;
+    } else if (name.rfind("data/", 0) == 0) {
+      ++tensors;
+      tensor_bytes += e.size;
+      if (e.size > (1u << 20)) continue;  // weights, not JSON
+      nlohmann::json j = json_object_in(zip.read(i));
+      if (j.is_null()) continue;
+      (j.contains("sensors") ? config : meta) = std::move(j);
+    }
+  }
+  GEARS_CHECK(tagged && config.is_object(), path, not_ours);
+  std::ostringstream out;
+  out << path << ": gears checkpoint, config '" << config.value("name", std::string("?"))
+      << "', " << tensors << " tensors, " << megabytes(tensor_bytes) << " MB\n";
+  if (meta.is_object()) {
+    out << "training:\n";
+    leaf_lines(out, meta, "");
+  }
+  out << "config:\n";
+  leaf_lines(out, config, "");
   return out.str();
 }
 

@@ -18,6 +18,7 @@
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
 #include "gears/io/atomic_file.hpp"
+#include "zip_archive.hpp"
 
 namespace gears {
 
@@ -350,14 +351,6 @@ T read_elem(const uint8_t* p) {
   T v;
   std::memcpy(&v, p, sizeof(T));
   return v;
-}
-
-std::string zip_error_text(int code) {
-  zip_error_t ze;
-  zip_error_init_with_code(&ze, code);
-  std::string s = zip_error_strerror(&ze);
-  zip_error_fini(&ze);
-  return s;
 }
 
 // Converts a numeric array to float, the storage type of all gears geometry.

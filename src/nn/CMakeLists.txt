@@ -1,1 +1,1 @@
-gears_module(nn DEPS gears::core gears::io gears::sensors gears::hand nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+gears_module(nn DEPS gears::core gears::io gears::sensors gears::hand_torch nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})

@@ -62,11 +62,34 @@ TEST_F(InfoTest, SummarisesAMesh) {
   EXPECT_TRUE(contains(r.out, "extent    0.1 x 0.1 x 0.1 m")) << r.out;
   EXPECT_TRUE(contains(r.out, "area      0.06 m^2")) << r.out;
   EXPECT_FALSE(contains(r.out, "warning")) << r.out;
+  EXPECT_TRUE(contains(r.out, "edges     0 open, 0 non-manifold, 0 with flipped orientation\n"))
+      << r.out;
+  EXPECT_TRUE(contains(r.out, "closed    yes, volume 1000 cm^3\n")) << r.out;
+
+  // Without its last quad the cube is open: 4 edges have one face, and no volume is given.
+  std::string open_cube = cube_obj(0.05f);
+  open_cube.resize(open_cube.rfind("f 2 4 8 6"));
+  write("open.obj", open_cube);
+  const CliRun open = gears("info '" + file("open.obj") + "'");
+  ASSERT_EQ(open.code, 0) << open.err;
+  EXPECT_TRUE(contains(open.out, "edges     4 open, 0 non-manifold")) << open.out;
+  EXPECT_TRUE(contains(open.out, "closed    no:")) << open.out;
+  EXPECT_FALSE(contains(open.out, "cm^3")) << open.out;
 
   write("mm.obj", cube_obj(50.0f));
   const CliRun mm = gears("info --unit mm '" + file("mm.obj") + "'");
   ASSERT_EQ(mm.code, 0) << mm.err;
   EXPECT_TRUE(contains(mm.out, "extent    0.1 x 0.1 x 0.1 m")) << mm.out;
+}
+
+TEST_F(InfoTest, SummarisesTheShippedCheckpoint) {
+  const std::string ckpt = std::string(GEARS_SOURCE_DIR) + "/assets/models/gears-cpu-small.ckpt";
+  const CliRun r = gears("info '" + ckpt + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(contains(r.out, ": gears checkpoint, config 'cpu-small', ")) << r.out;
+  EXPECT_TRUE(contains(r.out, "\n  sensors.local.radius  0.025\n")) << r.out;  // DESIGN §5's r
+  EXPECT_TRUE(contains(r.out, "\n  train.disp_loss  \"distance\"\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "\n  val_mpjpe_mm  ")) << r.out;
 }
 
 TEST_F(InfoTest, SummarisesArrays) {

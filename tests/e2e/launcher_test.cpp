@@ -1,6 +1,7 @@
 /// @file
-/// @brief The `gears` launcher: it starts `gears-main` beside it with the thread pools'
-/// environment set (unless the caller set it) and the command line as given.
+/// @brief The `gears` launcher: it starts `gears-main` (or, for the commands that need no
+/// LibTorch, `gears-light`) beside it with the thread pools' environment set (unless the caller
+/// set it) and the command line as given.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -11,6 +12,49 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+/// A stand-in for one of the programs the launcher starts: prints its name and arguments.
+void write_stand_in(const fs::path& program) {
+  gears::test::write_text(program.string(),
+                          "#!/bin/sh\necho \"" + program.filename().string() + " $*\"\n");
+  fs::permissions(program, fs::perms::owner_all);
+}
+
+TEST(Launcher, StartsTheLightProgramForTheCommandsThatNeedNoLibTorch) {
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const gears::test::ScratchDir dir;
+  const fs::path launcher = dir.path() / "gears";
+  fs::copy_file(GEARS_CLI, launcher);
+  write_stand_in(dir.path() / "gears-main");
+  write_stand_in(dir.path() / "gears-light");
+  const auto started = [&](const std::string& args) {
+    return gears::test::run_captured(dir, "'" + launcher.string() + "' " + args).out;
+  };
+  EXPECT_EQ(started("info a.npz"), "gears-light info a.npz\n");
+  EXPECT_EQ(started("-q export s.npz -o s.glb"), "gears-light -q export s.npz -o s.glb\n");
+  EXPECT_EQ(started("view --help"), "gears-light view --help\n");
+  EXPECT_EQ(started("--verbose render x.glb"), "gears-light --verbose render x.glb\n");
+  EXPECT_EQ(started("hand pose h.npz"), "gears-light hand pose h.npz\n");
+  EXPECT_EQ(started("hand make -o h.npz"), "gears-light hand make -o h.npz\n");
+  // The rest, and anything the light program would not know all of, goes to gears-main.
+  EXPECT_EQ(started("hand fit j.npz"), "gears-main hand fit j.npz\n");
+  EXPECT_EQ(started("hand --help"), "gears-main hand --help\n");
+  EXPECT_EQ(started("--help"), "gears-main --help\n");
+  EXPECT_EQ(started(""), "gears-main \n");
+  EXPECT_EQ(started("synthesize t.npz -o o.npz"), "gears-main synthesize t.npz -o o.npz\n");
+  EXPECT_EQ(started("--bogus info"), "gears-main --bogus info\n");
+}
+
+TEST(Launcher, TheLightProgramDoesNotLoadLibTorch) {
+  const fs::path light = fs::path(GEARS_CLI).parent_path() / "gears-light";
+  if (!fs::exists(light)) GTEST_SKIP() << "gears CLI not built";
+  const gears::test::ScratchDir dir;
+  const gears::test::CliRun libs = gears::test::run_captured(dir, "ldd '" + light.string() + "'");
+  ASSERT_EQ(libs.code, 0) << libs.err;
+  EXPECT_NE(libs.out.find("libembree"), std::string::npos) << libs.out;  // ldd did list it
+  EXPECT_EQ(libs.out.find("libtorch"), std::string::npos) << libs.out;
+  EXPECT_EQ(libs.out.find("libc10"), std::string::npos) << libs.out;
+}
 
 TEST(Launcher, StartsTheProgramBesideItWithTheThreadPoolEnvironment) {
   if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
@@ -35,8 +79,8 @@ TEST(Launcher, StartsTheProgramBesideItWithTheThreadPoolEnvironment) {
 
   // A caller's own choice is kept: GOMP_SPINCOUNT is a wait policy too.
   const gears::test::CliRun chosen = gears::test::run_captured(
-      dir, run + "GOMP_SPINCOUNT=1000 OPENBLAS_NUM_THREADS=2 '" + launcher.string() + "' info");
-  EXPECT_EQ(chosen.out, "args=info\nomp=unset blas=2 spin=1000\n") << chosen.err;
+      dir, run + "GOMP_SPINCOUNT=1000 OPENBLAS_NUM_THREADS=2 '" + launcher.string() + "' train");
+  EXPECT_EQ(chosen.out, "args=train\nomp=unset blas=2 spin=1000\n") << chosen.err;
 
   fs::remove(program);
   const gears::test::CliRun missing =

@@ -10,6 +10,8 @@
 #include <functional>
 
 #include "gears/core/error.hpp"
+#include "gears/io/file_info.hpp"
+#include "gears/io/npz.hpp"
 #include "reference.hpp"
 
 using namespace gears;
@@ -66,6 +68,42 @@ TEST(Checkpoint, RoundTripReproducesOutputsExactly) {
   const torch::Tensor b = ck.model->refine_forward(s, ck.model->init_forward(cube, traj));
   EXPECT_TRUE(torch::equal(a, b));
   std::filesystem::remove(path);
+}
+
+// `gears info` reads a checkpoint's config and metadata from the archive's bytes alone.
+TEST(Checkpoint, FileInfoReadsConfigAndMetaWithoutLibTorch) {
+  ModelConfig c = test::tiny_config();
+  c.name = "tiny-for-info";
+  c.local.radius = 0.0175f;
+  GearsModel model(c);
+  const nlohmann::json meta = {{"step", 1234}, {"data", {{"windows", 77}}}};
+  const std::string path = temp_path("info.ckpt");
+  save_checkpoint(path, model, c, meta);
+  const std::string info = describe_checkpoint(path);
+  const auto has = [&](const std::string& part) { return info.find(part) != std::string::npos; };
+  EXPECT_TRUE(has(": gears checkpoint, config 'tiny-for-info', ")) << info;
+  EXPECT_TRUE(has("training:\n")) << info;
+  EXPECT_TRUE(has("\n  step  1234\n")) << info;
+  EXPECT_TRUE(has("\n  data.windows  77\n")) << info;
+  const nlohmann::json j = model_config_to_json(c);
+  EXPECT_TRUE(has("\n  sensors.local.radius  " + j["sensors"]["local"]["radius"].dump() + "\n"))
+      << info;
+  EXPECT_TRUE(has("\n  model.displacement.heads  " +
+                  std::to_string(c.displacement.heads) + "\n"))
+      << info;
+  std::filesystem::remove(path);
+
+  // A zip that is not a checkpoint, and a file that is not a zip.
+  const std::string other = temp_path("other.ckpt");
+  Npz npz;
+  npz.set_scalar("x", 1.0);
+  npz.save(other);
+  EXPECT_NE(error_of([&] { describe_checkpoint(other); }).find("is not a gears checkpoint"),
+            std::string::npos);
+  std::ofstream(other) << "not a zip";
+  EXPECT_NE(error_of([&] { describe_checkpoint(other); }).find("cannot read as a gears checkpoint"),
+            std::string::npos);
+  std::filesystem::remove(other);
 }
 
 TEST(Checkpoint, ClearErrors) {

@@ -9,8 +9,9 @@
 namespace gears {
 
 /// File kinds `gears info` knows, chosen by extension (case-insensitive).
-enum class FileKind { kNpz, kNpy, kMesh, kJson, kUnknown };
-/// .npz, .npy, .json, or a mesh extension read_mesh accepts (obj, ply, stl, off, gltf, glb).
+enum class FileKind { kNpz, kNpy, kMesh, kJson, kCheckpoint, kUnknown };
+/// .npz, .npy, .json, .ckpt, or a mesh extension read_mesh accepts (obj, ply, stl, off, gltf,
+/// glb).
 FileKind file_kind(const std::string& path);
 
 /// One line per key: name, dtype, shape, and the value for 0-d arrays, short strings and arrays
@@ -22,6 +23,11 @@ std::string describe_npy(const std::string& path);
 std::string describe_mesh(const std::string& path, const MeshData& mesh);
 /// Top-level keys of a JSON file with their types (and values when short).
 std::string describe_json(const std::string& path);
+
+/// A gears checkpoint (nn/checkpoint.hpp) read without LibTorch: the size of its tensors, the
+/// config it was built with as dotted keys (docs/CONFIG.md's names) and its training metadata
+/// (dataset, epoch, validation MPJPE). Throws gears::Error for a file that is not one.
+std::string describe_checkpoint(const std::string& path);
 
 /// Total triangle area in m² of #V by 3 vertices and #F by 3 faces.
 double surface_area(const Points& vertices, const Faces& faces);

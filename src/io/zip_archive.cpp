@@ -1,0 +1,55 @@
+/// @file
+/// @brief ZipReader over libzip.
+#include "zip_archive.hpp"
+
+#include <zip.h>
+
+#include "gears/core/error.hpp"
+
+namespace gears {
+
+std::string zip_error_text(int code) {
+  zip_error_t ze;
+  zip_error_init_with_code(&ze, code);
+  std::string s = zip_error_strerror(&ze);
+  zip_error_fini(&ze);
+  return s;
+}
+
+namespace {
+
+zip_t* open_zip(const std::string& path, const std::string& what) {
+  int err = 0;
+  zip_t* za = zip_open(path.c_str(), ZIP_RDONLY, &err);
+  GEARS_CHECK(za != nullptr, path, ": cannot read as ", what, " (", zip_error_text(err), ")");
+  return za;
+}
+
+}  // namespace
+
+ZipReader::ZipReader(const std::string& path, const std::string& what)
+    : m_path(path), m_zip(open_zip(path, what), [](zip_t* z) { zip_discard(z); }) {
+  const zip_int64_t n = zip_get_num_entries(m_zip.get(), 0);
+  for (zip_int64_t i = 0; i < n; ++i) {
+    zip_stat_t st;
+    GEARS_CHECK(zip_stat_index(m_zip.get(), static_cast<zip_uint64_t>(i), 0, &st) == 0 &&
+                    (st.valid & ZIP_STAT_NAME) && (st.valid & ZIP_STAT_SIZE),
+                path, ": damaged archive (entry ", i, ")");
+    m_entries.push_back({st.name, st.size});
+  }
+}
+
+std::string ZipReader::read(std::size_t index) const {
+  const Entry& e = m_entries.at(index);
+  zip_file_t* zf = zip_fopen_index(m_zip.get(), index, 0);
+  GEARS_CHECK(zf != nullptr, m_path, ": cannot open entry '", e.name, "' (",
+              zip_strerror(m_zip.get()), ")");
+  std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> guard(zf, zip_fclose);
+  std::string bytes(e.size, '\0');
+  const zip_int64_t r = zip_fread(zf, bytes.data(), e.size);
+  GEARS_CHECK(r == static_cast<zip_int64_t>(e.size), m_path, ": cannot decompress entry '",
+              e.name, "'; the file is damaged");
+  return bytes;
+}
+
+}  // namespace gears
