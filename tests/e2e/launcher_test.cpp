@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 
 #include "io/io_test_util.hpp"
 
@@ -30,19 +31,23 @@ TEST(Launcher, StartsTheLightProgramForTheCommandsThatNeedNoLibTorch) {
   const auto started = [&](const std::string& args) {
     return gears::test::run_captured(dir, "'" + launcher.string() + "' " + args).out;
   };
-  EXPECT_EQ(started("info a.npz"), "gears-light info a.npz\n");
-  EXPECT_EQ(started("-q export s.npz -o s.glb"), "gears-light -q export s.npz -o s.glb\n");
-  EXPECT_EQ(started("view --help"), "gears-light view --help\n");
-  EXPECT_EQ(started("--verbose render x.glb"), "gears-light --verbose render x.glb\n");
-  EXPECT_EQ(started("hand pose h.npz"), "gears-light hand pose h.npz\n");
-  EXPECT_EQ(started("hand make -o h.npz"), "gears-light hand make -o h.npz\n");
-  // The rest, and anything the light program would not know all of, goes to gears-main.
-  EXPECT_EQ(started("hand fit j.npz"), "gears-main hand fit j.npz\n");
-  EXPECT_EQ(started("hand --help"), "gears-main hand --help\n");
-  EXPECT_EQ(started("--help"), "gears-main --help\n");
-  EXPECT_EQ(started(""), "gears-main \n");
-  EXPECT_EQ(started("synthesize t.npz -o o.npz"), "gears-main synthesize t.npz -o o.npz\n");
-  EXPECT_EQ(started("--bogus info"), "gears-main --bogus info\n");
+  const std::pair<const char*, const char*> cases[] = {
+      {"info a.npz", "gears-light"},
+      {"-q export s.npz -o s.glb", "gears-light"},
+      {"view --help", "gears-light"},
+      {"--verbose render x.glb", "gears-light"},
+      {"hand pose h.npz", "gears-light"},
+      {"hand make -o h.npz", "gears-light"},
+      // The rest, and anything the light program would not know all of, goes to gears-main.
+      {"hand fit j.npz", "gears-main"},
+      {"hand --help", "gears-main"},
+      {"--help", "gears-main"},
+      {"", "gears-main"},
+      {"synthesize t.npz -o o.npz", "gears-main"},
+      {"--bogus info", "gears-main"},
+  };
+  for (const auto& [args, program] : cases)
+    EXPECT_EQ(started(args), std::string(program) + " " + args + "\n") << args;
 }
 
 TEST(Launcher, TheLightProgramDoesNotLoadLibTorch) {
