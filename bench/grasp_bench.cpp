@@ -31,7 +31,7 @@ void BM_SynthesizeGrasps(benchmark::State& state, gears::ObjectKind kind, double
   gears::GraspSynthesisOptions o;
   o.count = 1000;  // run a fixed number of batches, keep everything that passes
   o.max_batches = 2;
-  o.sdf_pitch = sdf_pitch;  // 0: the default, extent / 32 in [2.5, 5] mm
+  o.sdf_pitch = sdf_pitch;  // 0: the default, 2.5 mm (kAutoSdfPitch)
   int accepted = 0, tried = 0, kept = 0, rej_pd = 0, rej_c = 0, rej_iv = 0, rej_sup = 0;
   double t_opt = 0, t_check = 0;
   double pd = 0, iv = 0, fingers = 0, stab = 0;

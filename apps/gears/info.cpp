@@ -39,10 +39,20 @@ void run_info(const std::string& path, const std::string& unit) {
   std::error_code ec;
   GEARS_CHECK(std::filesystem::exists(path, ec), path, ": no such file or folder");
   if (std::filesystem::is_directory(path, ec)) {
-    const std::string manifest = (std::filesystem::path(path) / "dataset.json").string();
-    GEARS_CHECK(std::filesystem::exists(manifest, ec), path,
-                ": is a folder without dataset.json; give a file or a dataset folder");
-    std::cout << describe_json(manifest);
+    const std::filesystem::path dir(path);
+    if (std::filesystem::exists(dir / "dataset.json", ec)) {
+      std::cout << describe_json((dir / "dataset.json").string());
+      return;
+    }
+    bool run = false;  // a training run (gears train -o RUN): its checkpoints
+    for (const char* ckpt : {"best.ckpt", "last.ckpt"}) {
+      if (!std::filesystem::exists(dir / ckpt, ec)) continue;
+      std::cout << (run ? "\n" : "") << describe_checkpoint((dir / ckpt).string());
+      run = true;
+    }
+    GEARS_CHECK(run, path,
+                ": is a folder without dataset.json or checkpoints; give a file, a dataset "
+                "folder or a training run's folder");
     return;
   }
   switch (file_kind(path)) {
@@ -73,10 +83,10 @@ void run_info(const std::string& path, const std::string& unit) {
 
 void add_info_command(CLI::App& app) {
   auto* cmd =
-      app.add_subcommand("info", "Summarise a file gears reads (npz, npy, mesh, JSON, checkpoint, dataset)");
+      app.add_subcommand("info", "Summarise a file gears reads (npz, npy, mesh, JSON, checkpoint, dataset, training run)");
   static std::string path;
   static std::string unit = "m";
-  cmd->add_option("FILE", path, "npz/npy file, mesh file, JSON file, checkpoint (.ckpt) or dataset folder")->required();
+  cmd->add_option("FILE", path, "npz/npy file, mesh file, JSON file, checkpoint (.ckpt), dataset folder or training run folder (its best.ckpt and last.ckpt)")->required();
   cmd->add_option("--unit", unit, "Length unit of a mesh file: m, cm or mm")
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->capture_default_str();

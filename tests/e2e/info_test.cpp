@@ -2,6 +2,7 @@
 /// @brief `gears info` end to end: summaries of files the test writes, and exit codes.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <sstream>
 #include <string>
 
@@ -90,6 +91,18 @@ TEST_F(InfoTest, SummarisesTheShippedCheckpoint) {
   EXPECT_TRUE(contains(r.out, "\n  sensors.local.radius  0.025\n")) << r.out;  // DESIGN §5's r
   EXPECT_TRUE(contains(r.out, "\n  train.disp_loss  \"distance\"\n")) << r.out;
   EXPECT_TRUE(contains(r.out, "\n  val_mpjpe_mm  ")) << r.out;
+
+  // A training run's folder: its checkpoints, best first.
+  const std::string run = file("run");
+  std::filesystem::create_directories(run);
+  std::filesystem::copy_file(ckpt, run + "/last.ckpt");
+  const CliRun last = gears("info '" + run + "'");
+  ASSERT_EQ(last.code, 0) << last.err;
+  EXPECT_TRUE(contains(last.out, run + "/last.ckpt: gears checkpoint")) << last.out;
+  std::filesystem::copy_file(ckpt, run + "/best.ckpt");
+  const std::string both = gears("info '" + run + "'").out;
+  EXPECT_LT(both.find("/best.ckpt: gears"), both.find("/last.ckpt: gears")) << both;
+  EXPECT_NE(both.find("/last.ckpt: gears"), std::string::npos) << both;
 }
 
 TEST_F(InfoTest, SummarisesArrays) {
@@ -120,9 +133,11 @@ TEST_F(InfoTest, SummarisesArrays) {
 TEST_F(InfoTest, BadFilesGiveOneErrorLineAndExitCode2) {
   write("junk.npz", "not a zip");
   write("junk.obj", "nonsense");
-  // Each run starts the whole CLI (seconds on a loaded machine): two bad files cover both
-  // readers; the io tests cover the other error cases.
-  for (const std::string name : {"junk.npz", "junk.obj"}) {
+  write("junk.ckpt", "not a zip");
+  std::filesystem::create_directories(file("empty"));
+  // Two bad files cover the npz and mesh readers, the io tests the other error cases; the
+  // checkpoint reader and the folder check are the CLI's own.
+  for (const std::string name : {"junk.npz", "junk.obj", "junk.ckpt", "empty"}) {
     const CliRun r = gears("info '" + file(name) + "'");
     EXPECT_EQ(r.code, 2) << name << ": " << r.out << r.err;
     EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << name << ": " << r.err;
