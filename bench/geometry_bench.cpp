@@ -189,6 +189,16 @@ void BM_SdfGridBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_SdfGridBuild)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+/// The same grid exact only within 1 cm + 2 pitches outside (the fit's penetration field).
+void BM_SdfGridBuildBand(benchmark::State& state) {
+  const MeshQuery q(object());
+  for (auto _ : state) {
+    const SdfGrid g = SdfGrid::build(q, 0.004f, 0.01f, 0.018f);
+    benchmark::DoNotOptimize(g.values().data());
+  }
+}
+BENCHMARK(BM_SdfGridBuildBand)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 /// The console report plus a closing line with the ball-query speed-up.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
@@ -200,6 +210,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const bool mean = r.run_type == Run::RT_Aggregate && r.aggregate_name == "mean";
       if (!r.error_occurred && (plain || mean)) {
         m_times[r.run_name.function_name] = r.GetAdjustedCPUTime();
+        m_real[r.run_name.function_name] = r.GetAdjustedRealTime();
       }
     }
     ConsoleReporter::ReportRuns(runs);
@@ -207,15 +218,21 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void print_ratio() const {
     const auto a = m_times.find("BM_BallQuery_BruteForce");
     const auto b = m_times.find("BM_BallQuery_PointIndex");
-    if (a == m_times.end() || b == m_times.end() || b->second <= 0) return;
-    std::printf(
-        "ball query (21 joints, r = 2.5 cm, K = 300, 4000 samples), CPU time: "
-        "PointIndex %.1f us, brute force %.1f us, speed-up %.1fx\n",
-        b->second, a->second, a->second / b->second);
+    if (a != m_times.end() && b != m_times.end() && b->second > 0)
+      std::printf(
+          "ball query (21 joints, r = 2.5 cm, K = 300, 4000 samples), CPU time: "
+          "PointIndex %.1f us, brute force %.1f us, speed-up %.1fx\n",
+          b->second, a->second, a->second / b->second);
+    // Wall-clock time: the grid is built on every core.
+    const auto exact = m_real.find("BM_SdfGridBuild");
+    const auto band = m_real.find("BM_SdfGridBuildBand");
+    if (exact != m_real.end() && band != m_real.end() && band->second > 0)
+      std::printf("SDF grid build, exact %.1f ms, with a 1.8 cm band %.1f ms, speed-up %.2fx\n",
+                  exact->second, band->second, exact->second / band->second);
   }
 
  private:
-  std::map<std::string, double> m_times;
+  std::map<std::string, double> m_times, m_real;
 };
 
 }  // namespace

@@ -12,17 +12,18 @@
 
 namespace gears {
 
-SdfGrid SdfGrid::build(const TriangleMesh& mesh, float pitch, float padding) {
-  return build(MeshQuery(mesh), pitch, padding);
+SdfGrid SdfGrid::build(const TriangleMesh& mesh, float pitch, float padding, float band) {
+  return build(MeshQuery(mesh), pitch, padding, band);
 }
 
-SdfGrid SdfGrid::build(const MeshQuery& query, float pitch, float padding) {
+SdfGrid SdfGrid::build(const MeshQuery& query, float pitch, float padding, float band) {
   const TriangleMesh& mesh = query.mesh();
   GEARS_CHECK(mesh.num_faces() > 0, "SdfGrid::build: the mesh has no faces");
   GEARS_CHECK(pitch > 0 && std::isfinite(pitch), "SdfGrid::build: pitch must be positive, got ",
               pitch);
   GEARS_CHECK(padding >= 0 && std::isfinite(padding),
               "SdfGrid::build: padding must be non-negative, got ", padding);
+  GEARS_CHECK(band > 0, "SdfGrid::build: band must be positive, got ", band);
   const Eigen::AlignedBox3f bb = mesh.bounding_box();
   SdfGrid g;
   g.m_pitch = pitch;
@@ -41,18 +42,26 @@ SdfGrid SdfGrid::build(const MeshQuery& query, float pitch, float padding) {
   const long n = static_cast<long>(inside.size());
   g.m_values.resize(inside.size());
   detail::parallel_for(n, 1024, [&](long b, long e) {
-    float previous = std::numeric_limits<float>::infinity();  // distance of node idx − 1
+    // Bounds of node idx's distance from the last node of its row that was searched, d nodes
+    // back: d ± n·pitch (triangle inequality). The upper one as the search radius makes the
+    // build ~1.5× faster (BM_SdfGridBuild 103 → 70 ms); the lower one lets a band skip the
+    // nodes that cannot be within it.
+    float upper = std::numeric_limits<float>::infinity(), lower = 0;
     for (long idx = b; idx < e; ++idx) {
       const long i = idx % nx, j = (idx / nx) % ny, k = idx / (nx * ny);
-      const Vec3 p = g.m_origin + pitch * Vec3(static_cast<float>(i), static_cast<float>(j),
-                                               static_cast<float>(k));
-      // The row's previous node is `pitch` away, so the distance is at most its plus pitch
-      // (triangle inequality): as the search radius it makes the build ~1.5× faster
-      // (BM_SdfGridBuild 103 → 70 ms).
-      const float bound = i > 0 ? previous + pitch : std::numeric_limits<float>::infinity();
-      const float d = query.closest_point(p, bound).distance;
-      previous = d;
-      g.m_values[static_cast<size_t>(idx)] = inside[static_cast<size_t>(idx)] ? -d : d;
+      if (i == 0) upper = std::numeric_limits<float>::infinity(), lower = 0;
+      const bool in = inside[static_cast<size_t>(idx)] != 0;
+      if (!in && lower >= band) {  // beyond the band: no search
+        g.m_values[static_cast<size_t>(idx)] = band;
+      } else {
+        const Vec3 p = g.m_origin + pitch * Vec3(static_cast<float>(i), static_cast<float>(j),
+                                                 static_cast<float>(k));
+        const float d = query.closest_point(p, upper).distance;
+        upper = lower = d;
+        g.m_values[static_cast<size_t>(idx)] = in ? -d : std::min(d, band);
+      }
+      upper += pitch;
+      lower -= pitch;
     }
   });
   return g;

@@ -281,7 +281,11 @@ torch::Tensor penetration_term(const PosedObject& object, const torch::Tensor& f
 std::shared_ptr<const SdfGrid> penetration_field(const TriangleMesh& mesh) {
   const float extent = mesh.extent().maxCoeff();
   const float pitch = std::clamp(extent / 64.0f, 1e-3f, 3e-3f);
-  return std::make_shared<const SdfGrid>(SdfGrid::build(mesh, pitch, 0.01f));
+  // The fit asks only whether a point is inside or nearer than kNearMargin, so the grid need
+  // not be exact beyond that (SdfGrid::build's band; 2·pitch > √3·pitch): the same fit, and
+  // the field takes a fraction of the time (bench/geometry_bench BM_SdfGridBuild*).
+  return std::make_shared<const SdfGrid>(
+      SdfGrid::build(mesh, pitch, 0.01f, kNearMargin + 2.0f * pitch));
 }
 
 FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOptions& opt) {

@@ -222,3 +222,30 @@ TEST(SdfGrid, NodesHoldTheExactDistance) {
       }
   EXPECT_GT(checked, 1000);
 }
+
+TEST(SdfGrid, ABandKeepsInsideAndNearNodesExact) {
+  // With a band, outside nodes farther than it hold the band (a lower bound of their
+  // distance) and the rest hold what the exact grid holds.
+  const TriangleMesh m =
+      box(Vec3(0.06f, 0.04f, 0.02f))
+          .transformed(RigidTransform::from_axis_angle(Vec3d(0.3, 0.2, 0.1), Vec3d::Zero()));
+  const MeshQuery q(m);
+  const float pitch = 0.003f, band = 0.008f;
+  const SdfGrid exact = SdfGrid::build(q, pitch, 0.02f);
+  const SdfGrid banded = SdfGrid::build(q, pitch, 0.02f, band);
+  ASSERT_EQ(banded.dims(), exact.dims());
+  int clamped = 0, inside = 0;
+  for (size_t n = 0; n < exact.values().size(); ++n) {
+    const float e = exact.values()[n], b = banded.values()[n];
+    if (e < band) {
+      ASSERT_EQ(b, e) << "node " << n;
+      inside += e < 0;
+    } else {
+      ASSERT_EQ(b, band) << "node " << n << " at " << e;
+      ++clamped;
+    }
+  }
+  EXPECT_GT(clamped, 1000);  // the padding reaches 2 cm out
+  EXPECT_GT(inside, 100);
+  EXPECT_THROW(SdfGrid::build(q, pitch, 0.02f, 0.0f), Error);
+}

@@ -284,6 +284,29 @@ TEST(FitHand, PenetrationTermPushesTheHandOutOfTheObject) {
   EXPECT_THROW(fit_hand(m, clean, with_object(on, ball, {poses[0]})), Error);
 }
 
+TEST(FitHand, ThePenetrationFieldsBandLeavesTheFitAsWithTheExactField) {
+  // penetration_field is exact only within 1 cm + 2 pitches outside the object
+  // (SdfGrid::build's band); the fit reads nothing beyond, so it is the fit of the exact grid.
+  const HandModel m = test::make_test_hand();
+  Eigen::VectorXf betas;
+  const int T = 3;
+  const MatrixXfR clean = smooth_sequence(m, 2, 5, &betas).topRows(1).replicate(T, 1);
+  const Vec3 tip = clean.block<1, 3>(0, 3 * 17).transpose();
+  std::vector<RigidTransform> poses(T);
+  for (RigidTransform& p : poses) p.t = (tip + Vec3(0.0f, 0.0f, 0.015f)).cast<double>();
+  const TriangleMesh ball = icosphere(0.02f, 3);
+  const auto banded = penetration_field(ball);
+  ASSERT_EQ(banded->pitch(), 1e-3f);  // 4 cm / 64 below the 1 mm floor
+  const auto exact = std::make_shared<const SdfGrid>(SdfGrid::build(ball, 1e-3f, 0.01f));
+  ASSERT_NE(banded->values(), exact->values());  // the grid's corners are beyond the band
+  FitOptions o = with_known_shape(FitOptions(), betas);
+  o.w_penetration = 1.0f;
+  const FitResult a = fit_hand(m, clean, with_object(o, banded, poses));
+  const FitResult b = fit_hand(m, clean, with_object(o, exact, poses));
+  EXPECT_EQ(a.joints, b.joints);
+  EXPECT_EQ(a.pose, b.pose);
+}
+
 TEST(OpenHand, FitDenoises) {
   const HandModel* open = test::open_right_hand();
   if (!open) GTEST_SKIP() << "assets/hands/open_right.npz not generated yet";

@@ -2,6 +2,7 @@
 /// @brief SdfGrid: a signed-distance field sampled on a regular grid, trilinear in between.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "gears/geometry/mesh_query.hpp"
@@ -20,9 +21,17 @@ class SdfGrid {
   /// padding on every side. Distances come from MeshQuery::closest_point, signs from
   /// solid_occupancy (scanline parity with the multi-ray vote where a scanline meets a hole).
   /// Throws gears::Error for an empty mesh, pitch ≤ 0, padding < 0 or more than 2^28 nodes.
-  static SdfGrid build(const TriangleMesh& mesh, float pitch, float padding);
+  /// With a finite `band`, outside nodes farther than band from the surface hold band instead
+  /// of their distance (a lower bound of it) and most of them cost no closest-point search;
+  /// inside nodes stay exact. A reader that only asks whether a point is inside or within
+  /// m < band − √3·pitch of the surface gets the same answers and, there, the same values and
+  /// gradients as from the exact grid (the distance is 1-Lipschitz, so a cell with a node
+  /// beyond band lies farther than m everywhere).
+  static SdfGrid build(const TriangleMesh& mesh, float pitch, float padding,
+                       float band = std::numeric_limits<float>::infinity());
   /// As above with an existing query structure over the mesh.
-  static SdfGrid build(const MeshQuery& mesh, float pitch, float padding);
+  static SdfGrid build(const MeshQuery& mesh, float pitch, float padding,
+                       float band = std::numeric_limits<float>::infinity());
 
   /// Trilinear signed distance at p. Outside the grid: the distance from p to the grid box plus
   /// the value at the clamped point, an upper bound of the true distance (the SDF is

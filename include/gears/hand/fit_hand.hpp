@@ -21,7 +21,9 @@ struct FitObject {
 };
 
 /// The signed-distance field of `mesh` the penetration term reads: the mesh's box grown by
-/// 1 cm, pitch extent / 64 clamped to [1, 3] mm (thin walls such as a mug's stay resolved).
+/// 1 cm, pitch extent / 64 clamped to [1, 3] mm (thin walls such as a mug's stay resolved),
+/// exact inside and up to 1 cm + 2 pitches outside, beyond which the fit never reads it
+/// (SdfGrid::build's band).
 std::shared_ptr<const SdfGrid> penetration_field(const TriangleMesh& mesh);
 
 /// Weights and optimiser settings of fit_hand. The loss (Eq. 13–14) measures positions in
