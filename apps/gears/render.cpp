@@ -1,6 +1,6 @@
 /// @file
-/// @brief `gears render FILE.glb -o OUT.png [--frames 0,30,60] [--size 960x720]`: pictures of
-/// chosen frames, taken by headless Chromium (playwright-core) on the web viewer.
+/// @brief `gears render FILE.glb -o OUT.png [--frames 0,30,60] [--size 960x720] [--view close]`:
+/// pictures of chosen frames, taken by headless Chromium (playwright-core) on the web viewer.
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -41,13 +41,18 @@ int run_process(const std::vector<std::string>& argv) {
 void add_render_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "render", "Pictures of frames of an exported .glb (headless Chromium on the web viewer)");
-  static std::string file, out, frames = "0", size = "960x720";
+  static std::string file, out, frames = "0", size = "960x720", view = "clip";
   cmd->add_option("FILE", file, ".glb written by `gears export`")->required();
   cmd->add_option("-o,--output", out, "PNG to write; several frames make one horizontal strip")
       ->required()
       ->check(output_file({".png"}));
   cmd->add_option("--frames", frames, "comma-separated frame numbers")->capture_default_str();
   cmd->add_option("--size", size, "WIDTHxHEIGHT of each frame's picture")->capture_default_str();
+  cmd->add_option("--view", view,
+                  "clip: every frame from the camera fitted to the whole clip; close: each frame "
+                  "a close-up of its hand and object, from the same direction")
+      ->check(CLI::IsMember({"clip", "close"}))
+      ->capture_default_str();
   cmd->callback([] {
     GEARS_CHECK(std::regex_match(frames, std::regex(R"(\d+(,\d+)*)")),
                 "render: --frames must be comma-separated frame numbers, e.g. 0,30,60; got '",
@@ -69,7 +74,8 @@ void add_render_command(CLI::App& app) {
     server.start();
     const int rc =
         run_process({"node", viewer + "/scripts/render.mjs", "--url", server.url(), "--out",
-                     fs::absolute(out).string(), "--frames", frames, "--size", size});
+                     fs::absolute(out).string(), "--frames", frames, "--size", size, "--view",
+                     view});
     server.stop();
     GEARS_CHECK(rc != -1, "render: cannot run node; install nodejs (scripts/setup)");
     GEARS_CHECK(rc == 0, "render: the browser step failed (exit code ", rc,

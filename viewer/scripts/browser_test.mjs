@@ -131,6 +131,20 @@ async function main() {
     const span = (i) => Math.max(...rects.map((r) => r.max[i])) - Math.min(...rects.map((r) => r.min[i]));
     report.coverage = (span(0) * span(1)) / 4;  // of the picture's area, by the clip's rectangle
     check(report.coverage > 0.25, `the clip covers too little of the picture (${report.coverage})`);
+    // The close-up of the shown frame (the "frame" button, key f) fills more of the picture
+    // with its meshes, still all in view; "clip" (key c) gives the clip's view back.
+    const area = (r) => ((r.max[0] - r.min[0]) * (r.max[1] - r.min[1])) / 4;
+    const fit = (id) => page.evaluate((button) => {
+      document.getElementById(button).click();
+      return window.gearsViewer.screenRect();
+    }, id);
+    const closeRect = await fit('fit-frame');
+    const clipRect = await fit('fit-clip');
+    report.closeUp = { clip: area(rects[2]), close: area(closeRect) };
+    check(closeRect.min.every((x) => x >= -1) && closeRect.max.every((x) => x <= 1),
+          `the close-up leaves the picture: ${JSON.stringify(closeRect)}`);
+    check(area(closeRect) > 1.1 * area(rects[2]), `the close-up is no closer: ${JSON.stringify(report.closeUp)}`);
+    check(Math.abs(area(clipRect) - area(rects[2])) < 1e-6, 'the clip view did not come back');
     check(report.first.frame === 0 && report.last.frame === last, 'the timeline did not set the frame');
     check(report.last.label.startsWith(`${last} /`), `frame label is "${report.last.label}"`);
     const moved = Math.hypot(...report.first.vertex0.map((x, i) => x - report.last.vertex0[i]));

@@ -1,20 +1,22 @@
 // @brief Pictures of chosen frames of a .glb, taken by headless Chromium on the viewer.
 // Usage: node scripts/render.mjs --url PAGE_URL --out OUT.png [--frames 0,30,60] [--size 960x720]
+//        [--view clip|close]
 // PAGE_URL opens the file (e.g. http://127.0.0.1:P/?file=/model.glb, as `gears render` serves
 // it). One frame gives one picture; several frames give one horizontal strip, left to right.
 import { renameSync, writeFileSync } from 'node:fs';
 import { launch, openViewer } from './browser.mjs';
 
 function parseArgs(argv) {
-  const out = { frames: '0', size: '960x720' };
+  const out = { frames: '0', size: '960x720', view: 'clip' };
   for (let i = 0; i < argv.length; i += 2) {
     const key = argv[i].replace(/^--/, '');
-    if (!['url', 'out', 'frames', 'size'].includes(key) || argv[i + 1] === undefined) {
+    if (!['url', 'out', 'frames', 'size', 'view'].includes(key) || argv[i + 1] === undefined) {
       throw new Error(`unknown or incomplete option ${argv[i]}`);
     }
     out[key] = argv[i + 1];
   }
   if (!out.url || !out.out) throw new Error('--url and --out are required');
+  if (!['clip', 'close'].includes(out.view)) throw new Error(`--view must be clip or close, got ${out.view}`);
   const m = /^(\d+)x(\d+)$/.exec(out.size);
   if (!m) throw new Error(`--size must be WIDTHxHEIGHT, got ${out.size}`);
   out.width = Number(m[1]);
@@ -31,6 +33,7 @@ async function main() {
   const url = new URL(args.url);
   url.searchParams.set('ui', '0');
   url.searchParams.set('frame', String(args.frames[0]));
+  if (args.view === 'close') url.searchParams.set('view', 'close');
   const { context, close } = await launch({ width: args.width, height: args.height });
   try {
     const { page } = await openViewer(context, url.toString());

@@ -6,7 +6,7 @@
 // is exact, works for any number of frames and keeps the shader simple.
 //
 // URL parameters: file=URL of the .glb, frame=N (start paused at frame N), ui=0 (canvas only,
-// for `gears render`). A debug hook, window.gearsViewer, lets tests and the renderer drive it.
+// for `gears render`), view=close (each frame shown paused is a close-up of that frame). A debug hook, window.gearsViewer, lets tests and the renderer drive it.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -14,6 +14,7 @@ import './style.css';
 
 const params = new URLSearchParams(window.location.search);
 const showUi = params.get('ui') !== '0';
+const closeUp = params.get('view') === 'close';
 const $ = (id) => document.getElementById(id);
 
 // ---------------------------------------------------------------------------------------------
@@ -201,6 +202,7 @@ function setup(gltf) {
   $('title').textContent = params.get('file') || 'dropped file';
   $('timeline').max = String(numFrames - 1);
   buildToggles();
+  state.time = 0;
   frameCamera();
   $('drop-hint').hidden = true;
   if (showUi) {
@@ -347,10 +349,12 @@ function viewDirection(centres) {
 }
 
 /// Fits the camera to the content over the whole clip (first, middle and last frame), so that
-/// every frame of a render is seen from the same place.
+/// every frame of a render is seen from the same place; the clip's view direction is kept for
+/// the close-ups of frameCameraOnFrame.
 function frameCamera() {
   const box = new THREE.Box3();
   const centres = [];
+  const time = state.time;
   for (const k of [0, Math.floor((state.numFrames - 1) / 2), state.numFrames - 1]) {
     applyTime(k / state.fps);
     for (const b of meshBoxes()) {
@@ -358,11 +362,26 @@ function frameCamera() {
       centres.push(b.getCenter(new THREE.Vector3()));
     }
   }
-  applyTime(0);
+  applyTime(time);
+  state.viewDirection = viewDirection(centres);
+  placeCamera(box);
+}
+
+/// A close-up of the current frame: the camera fitted to its meshes alone (the hand and the
+/// object it holds fill the picture), from the clip's view direction. Key f; view=close in
+/// the URL (and `gears render --view close`) does it for every frame shown.
+function frameCameraOnFrame() {
+  const box = new THREE.Box3();
+  for (const b of meshBoxes()) box.union(b);
+  placeCamera(box);
+}
+
+/// Puts the camera where it sees all of `box` from state.viewDirection, and the floor under it.
+function placeCamera(box) {
   if (box.isEmpty()) return;
   const center = box.getCenter(new THREE.Vector3());
   const radius = Math.max(box.getSize(new THREE.Vector3()).length() / 2, 0.02);
-  const dir = viewDirection(centres);
+  const dir = state.viewDirection;
   const dist = Math.max(fittingDistance(box, center, dir), 0.05) * 1.08;
   camera.position.copy(center).addScaledVector(dir, dist);
   camera.near = dist / 100;
@@ -425,11 +444,15 @@ $('timeline').addEventListener('input', (e) => {
   render();
 });
 $('speed').addEventListener('change', (e) => (state.speed = Number(e.target.value)));
+$('fit-frame').addEventListener('click', () => (frameCameraOnFrame(), render()));
+$('fit-clip').addEventListener('click', () => (frameCamera(), render()));
 window.addEventListener('keydown', (e) => {
   if (e.target.tagName === 'INPUT' && e.target.type !== 'checkbox') return;
   if (e.key === ' ') setPlaying(!state.playing);
   else if (e.key === 'ArrowLeft') step(-1);
   else if (e.key === 'ArrowRight') step(1);
+  else if (e.key === 'f') $('fit-frame').click();
+  else if (e.key === 'c') $('fit-clip').click();
   else return;
   e.preventDefault();
 });
@@ -492,6 +515,7 @@ const hook = {
   setFrame(n) {
     setPlaying(false);
     applyTime(n / state.fps);
+    if (closeUp) frameCameraOnFrame();
     render();
     return frameAt(state.time);
   },
