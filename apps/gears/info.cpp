@@ -82,11 +82,15 @@ void run_info(const std::string& path, const std::string& unit) {
 }
 
 void add_info_command(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("info", "Summarise a file gears reads (npz, npy, mesh, JSON, checkpoint, dataset, training run)");
+  auto* cmd = app.add_subcommand(
+      "info",
+      "Summarise a file gears reads (npz, npy, mesh, JSON, checkpoint, dataset, training run)");
   static std::string path;
   static std::string unit = "m";
-  cmd->add_option("FILE", path, "npz/npy file, mesh file, JSON file, checkpoint (.ckpt), dataset folder or training run folder (its best.ckpt and last.ckpt)")->required();
+  cmd->add_option("FILE", path,
+                  "npz/npy file, mesh file, JSON file, checkpoint (.ckpt), dataset folder or "
+                  "training run folder (its best.ckpt and last.ckpt)")
+      ->required();
   cmd->add_option("--unit", unit, "Length unit of a mesh file: m, cm or mm")
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->capture_default_str();

@@ -72,10 +72,9 @@ void add_render_command(CLI::App& app) {
 
     ViewerServer server(viewer + "/dist", file, 0);
     server.start();
-    const int rc =
-        run_process({"node", viewer + "/scripts/render.mjs", "--url", server.url(), "--out",
-                     fs::absolute(out).string(), "--frames", frames, "--size", size, "--view",
-                     view});
+    const int rc = run_process({"node", viewer + "/scripts/render.mjs", "--url", server.url(),
+                                "--out", fs::absolute(out).string(), "--frames", frames, "--size",
+                                size, "--view", view});
     server.stop();
     GEARS_CHECK(rc != -1, "render: cannot run node; install nodejs (scripts/setup)");
     GEARS_CHECK(rc == 0, "render: the browser step failed (exit code ", rc,

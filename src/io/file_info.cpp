@@ -199,8 +199,8 @@ std::string describe_checkpoint(const std::string& path) {
   }
   GEARS_CHECK(tagged && config.is_object(), path, not_ours);
   std::ostringstream out;
-  out << path << ": gears checkpoint, config '" << config.value("name", std::string("?"))
-      << "', " << tensors << " tensors, " << megabytes(tensor_bytes) << " MB\n";
+  out << path << ": gears checkpoint, config '" << config.value("name", std::string("?")) << "', "
+      << tensors << " tensors, " << megabytes(tensor_bytes) << " MB\n";
   if (meta.is_object()) {
     out << "training:\n";
     leaf_lines(out, meta, "");

@@ -47,8 +47,8 @@ std::string ZipReader::read(std::size_t index) const {
   std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> guard(zf, zip_fclose);
   std::string bytes(e.size, '\0');
   const zip_int64_t r = zip_fread(zf, bytes.data(), e.size);
-  GEARS_CHECK(r == static_cast<zip_int64_t>(e.size), m_path, ": cannot decompress entry '",
-              e.name, "'; the file is damaged");
+  GEARS_CHECK(r == static_cast<zip_int64_t>(e.size), m_path, ": cannot decompress entry '", e.name,
+              "'; the file is damaged");
   return bytes;
 }
 

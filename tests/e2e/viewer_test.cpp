@@ -150,10 +150,10 @@ TEST_F(ViewerE2E, ExportViewAndRenderInChromium) {
   EXPECT_EQ(be32(20), 240u);
   // --view close: the same frames as close-ups, another picture of the same size.
   const fs::path close = m_dir / "close.png";
-  ASSERT_EQ(run(std::string("'") + GEARS_CLI + "' render " + q(glb) + " -o " + q(close) +
-                " --frames 0,19 --size 320x240 --view close > " + q(m_dir / "render.log") +
-                " 2>&1"),
-            0)
+  ASSERT_EQ(
+      run(std::string("'") + GEARS_CLI + "' render " + q(glb) + " -o " + q(close) +
+          " --frames 0,19 --size 320x240 --view close > " + q(m_dir / "render.log") + " 2>&1"),
+      0)
       << slurp(m_dir / "render.log");
   const std::string close_bytes = slurp(close);
   ASSERT_GT(close_bytes.size(), 24u);

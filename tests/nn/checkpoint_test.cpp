@@ -88,8 +88,7 @@ TEST(Checkpoint, FileInfoReadsConfigAndMetaWithoutLibTorch) {
   const nlohmann::json j = model_config_to_json(c);
   EXPECT_TRUE(has("\n  sensors.local.radius  " + j["sensors"]["local"]["radius"].dump() + "\n"))
       << info;
-  EXPECT_TRUE(has("\n  model.displacement.heads  " +
-                  std::to_string(c.displacement.heads) + "\n"))
+  EXPECT_TRUE(has("\n  model.displacement.heads  " + std::to_string(c.displacement.heads) + "\n"))
       << info;
   std::filesystem::remove(path);
 
