@@ -21,6 +21,11 @@ Points random_points(int n, std::mt19937& rng, const Vec3& lo, const Vec3& hi) {
   }
   return p;
 }
+/// A 6 × 4 × 2 cm box turned off the grid's axes.
+TriangleMesh tilted_box() {
+  return box(Vec3(0.06f, 0.04f, 0.02f))
+      .transformed(RigidTransform::from_axis_angle(Vec3d(0.3, 0.2, 0.1), Vec3d::Zero()));
+}
 }  // namespace
 
 TEST(SdfGrid, SphereValueSignAndGradient) {
@@ -203,10 +208,7 @@ TEST(SdfGrid, LowerBoundNeverExceedsTheDistance) {
 TEST(SdfGrid, NodesHoldTheExactDistance) {
   // Every node is the exact distance to the mesh, signed (build searches with its row
   // neighbour's distance as a bound, which must not change an answer).
-  const TriangleMesh m =
-      box(Vec3(0.06f, 0.04f, 0.02f))
-          .transformed(RigidTransform::from_axis_angle(Vec3d(0.3, 0.2, 0.1), Vec3d::Zero()));
-  const MeshQuery q(m);
+  const MeshQuery q(tilted_box());
   const float pitch = 0.004f;
   const SdfGrid g = SdfGrid::build(q, pitch, 0.01f);
   const Eigen::Vector3i n = g.dims();
@@ -226,10 +228,7 @@ TEST(SdfGrid, NodesHoldTheExactDistance) {
 TEST(SdfGrid, ABandKeepsInsideAndNearNodesExact) {
   // With a band, outside nodes farther than it hold the band (a lower bound of their
   // distance) and the rest hold what the exact grid holds.
-  const TriangleMesh m =
-      box(Vec3(0.06f, 0.04f, 0.02f))
-          .transformed(RigidTransform::from_axis_angle(Vec3d(0.3, 0.2, 0.1), Vec3d::Zero()));
-  const MeshQuery q(m);
+  const MeshQuery q(tilted_box());
   const float pitch = 0.003f, band = 0.008f;
   const SdfGrid exact = SdfGrid::build(q, pitch, 0.02f);
   const SdfGrid banded = SdfGrid::build(q, pitch, 0.02f, band);
