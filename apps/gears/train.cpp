@@ -28,9 +28,9 @@ namespace {
 
 struct TrainArgs {
   std::string config = "cpu-small";
-  std::string data, run_dir, hand, device, hold_out_fold;
+  std::string data, run_dir, hand, device, hold_out_fold, init_from;
   std::vector<std::string> heldout_init;
-  bool resume = false, init_only = false;
+  bool resume = false, init_only = false, freeze_init = false;
   int epochs = -1, max_batches = -1, threads = 0, nproc = 1;
   DistributedOptions dist = DistributedOptions::from_env();
 };
@@ -99,6 +99,8 @@ void run(const TrainArgs& a) {
   if (a.init_only) config.displacement.enabled = false;
   TrainOptions o;
   o.heldout_init = a.heldout_init;
+  o.init_from = a.init_from;
+  o.freeze_init = a.freeze_init;
   o.run_dir = a.run_dir;
   o.resume = a.resume;
   o.epochs = a.epochs;
@@ -155,6 +157,13 @@ void add_train_command(CLI::App& app) {
                   "config): the displacement stage learns from the joints of the model that "
                   "never saw each window's object")
       ->expected(2, 64);
+  cmd->add_option("--init-from", a.init_from,
+                  "Start from this checkpoint's weights (fine-tuning, e.g. the shipped model on "
+                  "your data; same networks as --config; a new schedule)")
+      ->check(CLI::ExistingFile);
+  cmd->add_flag("--freeze-init", a.freeze_init,
+                "Keep the JointInitNet as it is (with --init-from: as the checkpoint has it) and "
+                "train the displacement stage alone");
   cmd->add_option("--threads", a.threads, "Torch threads per process (default: cores / processes)");
   cmd->add_option("--hand", a.hand,
                   "Right-hand model file for the IK template and the clips' hand_betas (default: "

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <future>
+#include <optional>
 #include <random>
 #include <thread>
 #include <utility>
@@ -93,12 +94,37 @@ Trainer::Trainer(const ModelConfig& config, TrainingSet train, TrainingSet val,
   torch::manual_seed(m_config.train.seed);
   m_model = GearsModel(m_config);
   m_model->to(parse_device(m_config.device));
+  GEARS_CHECK(!m_options.freeze_init || m_config.displacement.enabled,
+              "--freeze-init trains the displacement stage alone, which this config turns off");
+  if (!m_options.init_from.empty()) load_initial_weights();
   m_optimizer = std::make_unique<torch::optim::Adam>(
-      m_model->parameters(),
+      trained_parameters(),
       torch::optim::AdamOptions(m_config.train.lr).weight_decay(m_config.train.weight_decay));
   m_dist->broadcast_parameters(m_model->parameters());
   load_heldout_models();
   if (m_options.resume) load_state();
+}
+
+void Trainer::load_initial_weights() {
+  const Checkpoint c = load_checkpoint(m_options.init_from, m_config.device);
+  check_same_architecture(m_config, c.config, m_options.init_from);
+  torch::NoGradGuard no_grad;
+  const auto theirs = c.model->named_parameters();
+  for (auto& p : m_model->named_parameters()) p.value().copy_(theirs[p.key()]);
+  const auto their_buffers = c.model->named_buffers();
+  for (auto& b : m_model->named_buffers()) b.value().copy_(their_buffers[b.key()]);
+}
+
+std::vector<torch::Tensor> Trainer::trained_parameters() {
+  if (!m_options.freeze_init) return m_model->parameters();
+  std::vector<torch::Tensor> params;
+  for (auto& p : m_model->named_parameters()) {
+    if (p.key().rfind("joint_init.", 0) == 0)
+      p.value().set_requires_grad(false);
+    else
+      params.push_back(p.value());
+  }
+  return params;
 }
 
 void Trainer::load_heldout_models() {
@@ -173,6 +199,9 @@ Trainer::Batch Trainer::make_batch(const TrainingSet& set, const std::vector<Win
 EpochRecord Trainer::train_epoch(int epoch) {
   const auto t0 = std::chrono::steady_clock::now();
   m_model->train();
+  if (m_options.freeze_init)  // a frozen JointInitNet also keeps its inference behaviour
+    for (auto& child : m_model->named_children())
+      if (child.key() == "joint_init") child.value()->eval();
   torch::manual_seed(m_config.train.seed * 1000 +
                      static_cast<uint64_t>(epoch));  // dropout, per epoch
   std::vector<WindowRef> order = m_train.windows;
@@ -220,7 +249,12 @@ EpochRecord Trainer::train_epoch(int epoch) {
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
 
     GearsOutput out;
-    out.init = m_model->init_forward(batch.cube, batch.trajectory);
+    {
+      // Frozen: nothing flows back into the JointInitNet, so it need not record a graph.
+      std::optional<torch::NoGradGuard> frozen;
+      if (m_options.freeze_init) frozen.emplace();
+      out.init = m_model->init_forward(batch.cube, batch.trajectory);
+    }
     const auto t_sense = Clock::now();
     // Mean-hand joints onto each clip's own hand, then IK and the joint-local sensor there.
     const torch::Tensor on_hand =
@@ -348,6 +382,8 @@ std::vector<EpochRecord> Trainer::run() {
                              {"val_init_mpjpe_mm", 1e3 * rec.val_init_mpjpe},
                              {"dataset", m_options.dataset_summary},
                              {"heldout_init", m_options.heldout_init}};
+      if (!m_options.init_from.empty()) meta["init_from"] = m_options.init_from;
+      if (m_options.freeze_init) meta["freeze_init"] = true;
       save_checkpoint((dir / "last.ckpt").string(), m_model, m_config, meta);
       const double score = m_val.windows.empty() ? rec.train_mpjpe : rec.val_mpjpe;
       if (score < m_best_val) {

@@ -32,6 +32,14 @@ struct TrainOptions {
   /// displacement stage learns the corrections it will have to make. Each must share the
   /// model's cube and trajectory sensors.
   std::vector<std::string> heldout_init;
+  /// A checkpoint whose weights start the run (fine-tuning; empty: fresh weights from the
+  /// seed). It must build the same networks as the config (check_same_architecture); the
+  /// schedule, epochs and optimiser start anew. Ignored when resuming (state.pt has them).
+  std::string init_from;
+  /// Keeps the JointInitNet's weights as they are (as init_from gave them): only the
+  /// displacement stage trains, on the joints of a JointInitNet that no longer moves; L_init
+  /// is still reported. Needs the displacement stage.
+  bool freeze_init = false;
   DistributedOptions distributed;
   /// Called after every optimiser step with (epoch, step, loss); for tests.
   std::function<void(int, long long, double)> on_step;
@@ -66,6 +74,10 @@ class Trainer {
   struct Batch;
   Batch make_batch(const TrainingSet& set, const std::vector<WindowRef>& refs, uint64_t seed) const;
   void load_heldout_models();
+  /// TrainOptions::init_from's weights into the model.
+  void load_initial_weights();
+  /// The parameters the optimiser updates (all, or all but the JointInitNet's when frozen).
+  std::vector<torch::Tensor> trained_parameters();
   /// Per window, the initial joints of the held-out model of its object's fold: [B,T,21,3].
   torch::Tensor heldout_init(const Batch& batch) const;
   void save_state(int next_epoch) const;
