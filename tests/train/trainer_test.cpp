@@ -245,3 +245,47 @@ TEST(Trainer, UnrolledRefinementPassesLeaveTheJointInitNetAndLearn) {
   EXPECT_LT(two.back().val_mpjpe, two.front().val_mpjpe);
   for (const std::string& p : {one_run, two_run}) fs::remove_all(p);
 }
+
+TEST(Trainer, FineTuningStartsFromACheckpointAndCanFreezeTheJointInitNet) {
+  // A run trained a little; a second run starts from its best checkpoint with the JointInitNet
+  // frozen: its first weights are the checkpoint's, the JointInitNet's never change (its
+  // validation error is the same every epoch) and the displacement stage still learns.
+  const Points rest = test::open_hand_rest();
+  ModelConfig c = test::tiny_train_config();
+  TrainOptions o;
+  o.run_dir = test::temp_run("finetune_base");
+  o.epochs = 3;
+  o.threads = 1;
+  {
+    Trainer base(c, test::tiny_set(c, rest, 4), test::tiny_set(c, rest, 1), test::to_tensor(rest),
+                 o);
+    base.run();
+  }
+  const std::string ckpt = o.run_dir + "/last.ckpt";
+  const Checkpoint start = load_checkpoint(ckpt);
+  TrainOptions f = o;
+  f.run_dir = test::temp_run("finetune");
+  f.epochs = 8;
+  f.init_from = ckpt;
+  f.freeze_init = true;
+  Trainer t(c, test::tiny_set(c, rest, 4), test::tiny_set(c, rest, 1), test::to_tensor(rest), f);
+  const auto theirs = start.model->named_parameters();
+  for (const auto& p : t.model()->named_parameters())
+    ASSERT_TRUE(torch::equal(p.value(), theirs[p.key()])) << p.key();
+  const std::vector<EpochRecord> log = t.run();
+  for (const auto& p : t.model()->named_parameters()) {
+    const bool joint_init = p.key().rfind("joint_init.", 0) == 0;
+    EXPECT_EQ(torch::equal(p.value(), theirs[p.key()]), joint_init) << p.key();
+  }
+  for (const EpochRecord& r : log) EXPECT_EQ(r.val_init_mpjpe, log.front().val_init_mpjpe);
+  EXPECT_LT(log.back().train_mpjpe, log.front().train_mpjpe);
+  EXPECT_EQ(load_checkpoint(f.run_dir + "/last.ckpt").meta["init_from"], ckpt);
+
+  // Another architecture is refused, naming the key.
+  ModelConfig other = c;
+  other.displacement.heads = 1;
+  EXPECT_THROW(Trainer(other, test::tiny_set(other, rest, 2), test::tiny_set(other, rest, 1),
+                       test::to_tensor(rest), f),
+               Error);
+  for (const std::string& p : {o.run_dir, f.run_dir}) fs::remove_all(p);
+}
