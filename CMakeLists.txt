@@ -71,3 +71,15 @@ endif()
 if(GEARS_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# `cmake --install build --prefix DIR`: DIR/bin/gears (with gears-main and gears-light beside it)
+# finds what it reads in DIR/share/gears, where core/paths.cpp and the viewer look when the
+# source tree is not there: the assets (open hands, shipped model, demo grasp), the configs
+# `gears train --config NAME` looks up, and the built viewer with the scripts and the one npm
+# package `gears render` runs (scripts/setup-viewer builds them first).
+install(TARGETS gears gears_main gears_light RUNTIME DESTINATION bin)
+install(DIRECTORY assets/ DESTINATION share/gears/assets)
+install(DIRECTORY configs/ DESTINATION share/gears/configs)
+install(DIRECTORY viewer/dist viewer/scripts DESTINATION share/gears/viewer OPTIONAL)
+install(DIRECTORY viewer/node_modules/playwright-core DESTINATION share/gears/viewer/node_modules
+        OPTIONAL)

@@ -15,14 +15,17 @@ namespace gears {
 
 std::string assets_dir() {
   if (const char* env = std::getenv("GEARS_ASSETS"); env && *env) return env;
-#ifdef GEARS_SOURCE_ASSETS
-  if (fs::is_directory(GEARS_SOURCE_ASSETS)) return GEARS_SOURCE_ASSETS;
-#endif
+  // An installed program (cmake --install) reads its own copy, DIR/share/gears/assets beside
+  // DIR/bin; a program in the build tree reads the source tree's.
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec)
-    return (exe.parent_path() / ".." / "share" / "gears" / "assets").lexically_normal().string();
-  return "assets";
+  const fs::path installed =
+      ec ? fs::path() : (exe.parent_path() / ".." / "share" / "gears" / "assets").lexically_normal();
+  if (!installed.empty() && fs::is_directory(installed, ec)) return installed.string();
+#ifdef GEARS_SOURCE_ASSETS
+  if (fs::is_directory(GEARS_SOURCE_ASSETS, ec)) return GEARS_SOURCE_ASSETS;
+#endif
+  return installed.empty() ? "assets" : installed.string();
 }
 
 std::string asset_path(const std::string& relative) {

@@ -6,8 +6,9 @@
 
 namespace gears {
 
-/// The assets folder: $GEARS_ASSETS if set, else the source tree's assets/ (compiled in),
-/// else ../share/gears/assets beside the executable.
+/// The assets folder: $GEARS_ASSETS if set, else ../share/gears/assets beside the executable
+/// when it is there (an installed program, cmake --install), else the source tree's assets/
+/// (compiled in).
 std::string assets_dir();
 /// assets_dir() + "/" + relative; throws gears::Error naming the path when it does not exist.
 std::string asset_path(const std::string& relative);
