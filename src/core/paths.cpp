@@ -20,7 +20,8 @@ std::string assets_dir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   const fs::path installed =
-      ec ? fs::path() : (exe.parent_path() / ".." / "share" / "gears" / "assets").lexically_normal();
+      ec ? fs::path()
+         : (exe.parent_path() / ".." / "share" / "gears" / "assets").lexically_normal();
   if (!installed.empty() && fs::is_directory(installed, ec)) return installed.string();
 #ifdef GEARS_SOURCE_ASSETS
   if (fs::is_directory(GEARS_SOURCE_ASSETS, ec)) return GEARS_SOURCE_ASSETS;
