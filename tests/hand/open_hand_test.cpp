@@ -4,6 +4,7 @@
 #include "gears/hand/open_hand.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -246,7 +247,8 @@ TEST(OpenHand, LeftIsTheMirrorOfRight) {
 }
 
 TEST(OpenHand, ShippedAssetsAreRegeneratedByteForByte) {
-  const auto tmp = std::filesystem::temp_directory_path() / "gears_open_hand_test";
+  const auto tmp = std::filesystem::temp_directory_path() /
+                   ("gears_open_hand_test." + std::to_string(::getpid()));
   std::filesystem::create_directories(tmp);
   for (const std::string side : {"right", "left"}) {
     const std::string shipped = asset("open_" + side + ".npz");

@@ -4,6 +4,7 @@
 #include "gears/synth/synthesize.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -294,7 +295,8 @@ TEST(Synthesize, AKnownHandShapeIsUsedAndHeld) {
 }
 
 TEST(ReadTask, JsonTaskMayGiveTheHandShape) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "gears_read_task";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("gears_read_task." + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   auto write = [&](const std::string& name, const std::string& betas) {
     const std::string path = (dir / name).string();

@@ -1,6 +1,7 @@
 /// @file
 /// @brief Learning-rate schedule and training log round trip.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -25,7 +26,8 @@ TEST(Schedule, CosineWarmRestartsKnownValues) {
 }
 
 TEST(TrainingLog, CsvRoundTripAndSvg) {
-  const std::string dir = std::filesystem::temp_directory_path() / "gears_training_log_test";
+  const std::string dir = std::filesystem::temp_directory_path() /
+                          ("gears_training_log_test." + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::vector<EpochRecord> rs;
   for (int e = 0; e < 5; ++e) {

@@ -3,6 +3,8 @@
 /// a tiny learnable training set.
 #pragma once
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <string>
 
@@ -72,11 +74,22 @@ inline torch::Tensor to_tensor(const Points& p) {
   return torch::from_blob(const_cast<float*>(p.data()), {21, 3}).clone();
 }
 
+/// A fresh run folder of this process (two test runs on one machine must not share it).
 inline std::string temp_run(const std::string& name) {
   const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("gears_trainer_test_" + name);
+      std::filesystem::temp_directory_path() /
+      ("gears_trainer_test_" + name + "." + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   return dir.string();
+}
+
+/// Options of a tiny run: a fresh folder temp_run(name), `epochs` epochs on `threads` threads.
+inline TrainOptions tiny_options(const std::string& name, int epochs, int threads = 1) {
+  TrainOptions o;
+  o.run_dir = temp_run(name);
+  o.epochs = epochs;
+  o.threads = threads;
+  return o;
 }
 
 }  // namespace gears::test

@@ -18,10 +18,7 @@ namespace fs = std::filesystem;
 TEST(Trainer, OverfitsATinyProblem) {
   const ModelConfig c = test::tiny_train_config();
   const Points rest = test::open_hand_rest();
-  TrainOptions o;
-  o.run_dir = test::temp_run("overfit");
-  o.epochs = 40;
-  o.threads = 2;
+  const TrainOptions o = test::tiny_options("overfit", 40, 2);
   Trainer trainer(c, test::tiny_set(c, rest, 4), test::tiny_set(c, rest, 1), test::to_tensor(rest),
                   o);
   const std::vector<EpochRecord> log = trainer.run();
@@ -247,15 +244,12 @@ TEST(Trainer, UnrolledRefinementPassesLeaveTheJointInitNetAndLearn) {
 }
 
 TEST(Trainer, FineTuningStartsFromACheckpointAndCanFreezeTheJointInitNet) {
-  // A run trained a little; a second run starts from its best checkpoint with the JointInitNet
+  // A run trained a little; a second run starts from its last checkpoint with the JointInitNet
   // frozen: its first weights are the checkpoint's, the JointInitNet's never change (its
   // validation error is the same every epoch) and the displacement stage still learns.
   const Points rest = test::open_hand_rest();
   ModelConfig c = test::tiny_train_config();
-  TrainOptions o;
-  o.run_dir = test::temp_run("finetune_base");
-  o.epochs = 3;
-  o.threads = 1;
+  const TrainOptions o = test::tiny_options("finetune_base", 3);
   {
     Trainer base(c, test::tiny_set(c, rest, 4), test::tiny_set(c, rest, 1), test::to_tensor(rest),
                  o);
@@ -263,9 +257,7 @@ TEST(Trainer, FineTuningStartsFromACheckpointAndCanFreezeTheJointInitNet) {
   }
   const std::string ckpt = o.run_dir + "/last.ckpt";
   const Checkpoint start = load_checkpoint(ckpt);
-  TrainOptions f = o;
-  f.run_dir = test::temp_run("finetune");
-  f.epochs = 8;
+  TrainOptions f = test::tiny_options("finetune", 8);
   f.init_from = ckpt;
   f.freeze_init = true;
   Trainer t(c, test::tiny_set(c, rest, 4), test::tiny_set(c, rest, 1), test::to_tensor(rest), f);
