@@ -96,7 +96,7 @@ Trainer::Trainer(const ModelConfig& config, TrainingSet train, TrainingSet val,
   m_model->to(parse_device(m_config.device));
   GEARS_CHECK(!m_options.freeze_init || m_config.displacement.enabled,
               "--freeze-init trains the displacement stage alone, which this config turns off");
-  if (!m_options.init_from.empty()) load_initial_weights();
+  if (!m_options.init_from.empty() && !m_options.resume) load_initial_weights();
   m_optimizer = std::make_unique<torch::optim::Adam>(
       trained_parameters(),
       torch::optim::AdamOptions(m_config.train.lr).weight_decay(m_config.train.weight_decay));
@@ -117,13 +117,10 @@ void Trainer::load_initial_weights() {
 
 std::vector<torch::Tensor> Trainer::trained_parameters() {
   if (!m_options.freeze_init) return m_model->parameters();
+  for (torch::Tensor& p : m_model->joint_init()->parameters()) p.set_requires_grad(false);
   std::vector<torch::Tensor> params;
-  for (auto& p : m_model->named_parameters()) {
-    if (p.key().rfind("joint_init.", 0) == 0)
-      p.value().set_requires_grad(false);
-    else
-      params.push_back(p.value());
-  }
+  for (const torch::Tensor& p : m_model->parameters())
+    if (p.requires_grad()) params.push_back(p);
   return params;
 }
 
@@ -199,9 +196,7 @@ Trainer::Batch Trainer::make_batch(const TrainingSet& set, const std::vector<Win
 EpochRecord Trainer::train_epoch(int epoch) {
   const auto t0 = std::chrono::steady_clock::now();
   m_model->train();
-  if (m_options.freeze_init)  // a frozen JointInitNet also keeps its inference behaviour
-    for (auto& child : m_model->named_children())
-      if (child.key() == "joint_init") child.value()->eval();
+  if (m_options.freeze_init) m_model->joint_init()->eval();  // frozen: its inference behaviour
   torch::manual_seed(m_config.train.seed * 1000 +
                      static_cast<uint64_t>(epoch));  // dropout, per epoch
   std::vector<WindowRef> order = m_train.windows;

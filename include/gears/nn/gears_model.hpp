@@ -83,6 +83,8 @@ class GearsModelImpl : public torch::nn::Module {
                  const torch::Tensor& gt_init = {}) const;
 
   const ModelConfig& config() const { return m_config; }
+  /// The first stage, e.g. to freeze it while the displacement stage trains.
+  JointInitNet& joint_init() { return m_joint_init; }
 
  private:
   ModelConfig m_config;
