@@ -30,8 +30,9 @@ void print_mesh_geometry_checks(const MeshData& mesh, std::ostream& out) {
   } else if (flipped > 0) {
     out << "  closed    yes, but its faces do not agree on a side: no volume\n";
   } else {
-    out << "  closed    yes, volume " << std::abs(m.volume()) * 1e6 << " cm^3"
-        << (m.volume() < 0 ? " (the faces point inwards)" : "") << '\n';
+    const double volume = m.volume();
+    out << "  closed    yes, volume " << std::abs(volume) * 1e6 << " cm^3"
+        << (volume < 0 ? " (the faces point inwards)" : "") << '\n';
   }
 }
 

@@ -177,8 +177,6 @@ std::string describe_checkpoint(const std::string& path) {
   // config and the metadata are the two tensors that hold JSON objects; only the config has
   // "sensors". What is read here is the bytes, so LibTorch need not load.
   const ZipReader zip(path, "a gears checkpoint");
-  const std::string not_ours =
-      ": is not a gears checkpoint (write one with gears train or save_checkpoint)";
   nlohmann::json config, meta;
   bool tagged = false;
   std::uint64_t tensor_bytes = 0;
@@ -197,7 +195,8 @@ std::string describe_checkpoint(const std::string& path) {
       (j.contains("sensors") ? config : meta) = std::move(j);
     }
   }
-  GEARS_CHECK(tagged && config.is_object(), path, not_ours);
+  GEARS_CHECK(tagged && config.is_object(), path,
+              ": is not a gears checkpoint (write one with gears train or save_checkpoint)");
   std::ostringstream out;
   out << path << ": gears checkpoint, config '" << config.value("name", std::string("?")) << "', "
       << tensors << " tensors, " << megabytes(tensor_bytes) << " MB\n";

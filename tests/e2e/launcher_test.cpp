@@ -48,6 +48,18 @@ TEST(Launcher, StartsTheLightProgramForTheCommandsThatNeedNoLibTorch) {
   };
   for (const auto& [args, program] : cases)
     EXPECT_EQ(started(args), std::string(program) + " " + args + "\n") << args;
+
+  // gears-light holds every command the launcher sends it (its sources are listed apart from
+  // program_for.hpp, in apps/gears/CMakeLists.txt): each one's own help, not the program's
+  // (which an unknown command with --help would print).
+  const fs::path light = fs::path(GEARS_CLI).parent_path() / "gears-light";
+  for (const std::string command : {"export", "info", "render", "view", "hand make", "hand pose"}) {
+    const gears::test::CliRun help =
+        gears::test::run_captured(dir, "'" + light.string() + "' " + command + " --help");
+    EXPECT_EQ(help.code, 0) << command << ": " << help.err;
+    EXPECT_NE(help.out.find("gears-light " + command + " [OPTIONS]"), std::string::npos)
+        << command << ": " << help.out;
+  }
 }
 
 TEST(Launcher, TheLightProgramDoesNotLoadLibTorch) {

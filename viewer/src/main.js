@@ -6,7 +6,8 @@
 // is exact, works for any number of frames and keeps the shader simple.
 //
 // URL parameters: file=URL of the .glb, frame=N (start paused at frame N), ui=0 (canvas only,
-// for `gears render`), view=close (each frame shown paused is a close-up of that frame). A debug hook, window.gearsViewer, lets tests and the renderer drive it.
+// for `gears render`), view=close (each frame shown paused is a close-up of that frame). A
+// debug hook, window.gearsViewer, lets tests and the renderer drive it.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -77,6 +78,7 @@ const state = {
   objects: [], // {name, mesh, contact: {indices, values} | null}
   figures: {}, // name → per-frame values
   heatmap: true,
+  viewDirection: null, // the clip's, set by frameCamera(); the close-ups look along it too
 };
 
 function frameAt(time) {
