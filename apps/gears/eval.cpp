@@ -1,9 +1,12 @@
 /// @file
 /// @brief `gears eval --model CKPT --data DIR -o REPORT_DIR`: the paper's metrics (§4.2) of a
 /// checkpoint on a dataset split, beside the baselines and ablations (issue 6).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include "commands.hpp"
@@ -20,7 +23,7 @@ namespace gears::cli {
 namespace {
 
 struct EvalArgs {
-  std::string model, data, split = "test", out, hand, device, retrieval_data;
+  std::string model, data, split = "test", out, hand, device, retrieval_data, adapted;
   std::string command_line;  ///< every option's value (the journal's key)
   bool baselines = false, no_retrieval = false, no_truth = false, no_progress = false,
        unknown_shape = false, fit_wrist_orientation = false;
@@ -74,12 +77,16 @@ void run(const EvalArgs& a) {
   so.fitting.hold_wrist_orientation = !a.fit_wrist_orientation;
   so.fitting.w_penetration = a.penetration_weight;
   so.fitting.penetration_vertices = a.penetration_vertices;
-  auto synth_with = [&](Checkpoint* ck) {
-    return [ck, &hand, so](const Sequence& task, const EvalObject& object) {
+  // Synthesis with the checkpoint `pick` gives for the clip's object.
+  auto synth_by = [&hand, so](std::function<Checkpoint&(const EvalObject&)> pick) {
+    return [pick, &hand, so](const Sequence& task, const EvalObject& object) {
       SynthesisOptions o = so;  // one penetration field per object, shared by all its clips
       if (o.fitting.w_penetration > 0) o.penetration_field = object.penetration_field();
-      return synthesize(task, object.mesh(), *ck, hand, o);
+      return synthesize(task, object.mesh(), pick(object), hand, o);
     };
+  };
+  auto synth_with = [&](Checkpoint* ck) {
+    return synth_by([ck](const EvalObject&) -> Checkpoint& { return *ck; });
   };
   ModelMethodOptions mo;
   mo.fitting = so.fitting;
@@ -119,6 +126,34 @@ void run(const EvalArgs& a) {
                                    model_switches(models.back()->config) + " (" + file + ")", ao));
   }
 
+  // --adapted DIR: each object's own checkpoint (gears adapt), loaded when its first clip comes.
+  std::map<std::string, std::unique_ptr<Checkpoint>> adapted;
+  if (!a.adapted.empty()) {
+    GEARS_CHECK(fs::is_directory(a.adapted), "eval --adapted: ", a.adapted, " is not a folder");
+    auto pick = [&adapted, &a, device](const EvalObject& object) -> Checkpoint& {
+      auto it = adapted.find(object.name());
+      if (it == adapted.end()) {
+        const fs::path file = fs::path(a.adapted) / (object.name() + ".ckpt");
+        GEARS_CHECK(fs::exists(file), "eval --adapted: no ", file.string(), " for object '",
+                    object.name(), "': make it with `gears adapt ", a.data, "/objects/",
+                    object.name(), ".obj -o ", file.string(), "`");
+        it = adapted
+                 .emplace(object.name(),
+                          std::make_unique<Checkpoint>(load_checkpoint(file.string(), device)))
+                 .first;
+      }
+      return *it->second;
+    };
+    ModelMethodOptions ao = mo;
+    ao.joint_init = false;
+    groups.push_back(model_methods(synth_by(pick), hand, "gears, adapted",
+                                   "the full model adapted to each object (gears adapt: its "
+                                   "displacement stage fine-tuned on grasps gears synthesised of "
+                                   "the object's mesh; " +
+                                       a.adapted + "/OBJECT.ckpt)",
+                                   ao));
+  }
+
   if (a.iterative > 1) {
     // Table 3's iterative row: the full model's weights, refined refine_iterations times.
     ModelConfig c = models.front()->config;
@@ -145,6 +180,15 @@ void run(const EvalArgs& a) {
   eo.journal = (fs::path(a.out) / "journal.jsonl").string();
   eo.journal_key = a.command_line;
   for (const std::unique_ptr<Checkpoint>& m : models) eo.journal_key += "\n" + m->meta.dump();
+  if (!a.adapted.empty()) {  // the adapted checkpoints, by name, size and time
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(a.adapted))
+      if (e.path().extension() == ".ckpt")
+        files.push_back(e.path().filename().string() + " " + std::to_string(e.file_size()) + " " +
+                        std::to_string(e.last_write_time().time_since_epoch().count()));
+    std::sort(files.begin(), files.end());
+    for (const std::string& f : files) eo.journal_key += "\n" + f;
+  }
   const EvalReport report = evaluate_dataset(dataset, hand, groups, eo);
   write_report(a.out, report);
   fs::remove(eo.journal);
@@ -171,6 +215,9 @@ void add_eval_command(CLI::App& app) {
                 "Also JointInitNet alone, the relaxed hand and nearest-neighbour retrieval");
   cmd->add_option("--ablations", a.ablations,
                   "Checkpoints or run folders trained with Table 3 switches, one row each");
+  cmd->add_option("--adapted", a.adapted,
+                  "Folder of adapted checkpoints, OBJECT.ckpt for each object of the split "
+                  "(gears adapt): adds the row 'gears, adapted'");
   cmd->add_option("--iterative", a.iterative,
                   "Also the iterative-refinement ablation: the model's refinement run N times")
       ->check(CLI::Range(2, 10));

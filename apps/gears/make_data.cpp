@@ -113,6 +113,10 @@ void add_make_data_command(CLI::App& app) {
   cmd->add_option("--transfer-scale", a.transfer_scale,
                   "MIN,MAX of the copies' scales, drawn log-uniformly (default 0.8,1.25)")
       ->delimiter(',');
+  cmd->add_option("--splits", o.only_splits,
+                  "make only the objects of these splits, e.g. test (their clips are those of "
+                  "the full run)")
+      ->delimiter(',');
   cmd->add_option("--sequences-per-grasp", o.sequences_per_grasp, "reaches per grasp")
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "random seed; same seed, same bytes")->capture_default_str();

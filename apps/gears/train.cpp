@@ -113,8 +113,6 @@ void run(const TrainArgs& a) {
   // The hand the data was made with (its IK template, and the shape basis of hand_betas).
   const HandModel hand = a.hand.empty() ? dataset_right_hand(Dataset::open(a.data))
                                         : load_hand_or_default(a.hand, "right");
-  const Points rest = rest_skeleton(hand, Eigen::VectorXf::Zero(hand.num_betas()));
-  const torch::Tensor rest_t = torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
   // The hand the data was made with gives every clip with hand_betas its known shape.
   TrainingSet train = load_training_set(a.data, "train", config, &hand);
   TrainingSet val = load_training_set(a.data, "val", config, &hand);
@@ -129,7 +127,7 @@ void run(const TrainArgs& a) {
   }
   log_info("training on " + std::to_string(train.sequences.size()) + " sequences, validating on " +
            std::to_string(val.sequences.size()));
-  Trainer trainer(config, std::move(train), std::move(val), rest_t, o);
+  Trainer trainer(config, std::move(train), std::move(val), rest_skeleton_tensor(hand), o);
   trainer.run();
   if (a.dist.rank == 0) std::cout << "checkpoints in " << a.run_dir << " (best.ckpt, last.ckpt)\n";
 }

@@ -287,6 +287,12 @@ struct Run {
   json manifest;
 };
 
+/// Whether the run makes the object: every object, or with only_splits those of these splits.
+bool is_made(const MakeDataOptions& o, const PlannedObject& p) {
+  return o.only_splits.empty() ||
+         std::find(o.only_splits.begin(), o.only_splits.end(), p.meta.split) != o.only_splits.end();
+}
+
 json make_manifest(const Run& r) {
   const MakeDataOptions& o = r.o;
   json settings = {{"grasps_per_object", o.grasps_per_object},
@@ -321,14 +327,16 @@ json make_manifest(const Run& r) {
             {"generator", {{"tool", "gears make-data"}, {"seed", o.seed}, {"settings", settings}}},
             {"hand", {{"right", "hand/right.npz"}, {"left", o.left_hands ? "hand/left.npz" : ""}}},
             {"complete", false}};
+  if (!o.only_splits.empty()) settings["only_splits"] = o.only_splits;
   json objects = json::array();
-  for (const PlannedObject& p : r.plan) objects.push_back(object_json(p.meta));
+  for (const PlannedObject& p : r.plan)
+    if (is_made(o, p)) objects.push_back(object_json(p.meta));
   m["objects"] = objects;
   json splits = json::object();
   for (const std::string& s : dataset_splits()) {
     json names = json::array();
     for (const PlannedObject& p : r.plan)
-      if (p.meta.split == s) names.push_back(p.meta.name);
+      if (p.meta.split == s && is_made(o, p)) names.push_back(p.meta.name);
     splits[s] = names;
   }
   m["splits"] = splits;
@@ -634,6 +642,10 @@ void MakeDataOptions::validate() const {
   GEARS_CHECK(min_size > 0 && max_size >= min_size, "make-data: need 0 < min_size ≤ max_size");
   GEARS_CHECK(val_fraction >= 0 && test_fraction >= 0 && val_fraction + test_fraction < 1,
               "make-data: split fractions must be ≥ 0 and sum below 1");
+  for (const std::string& s : only_splits)
+    GEARS_CHECK(
+        std::find(dataset_splits().begin(), dataset_splits().end(), s) != dataset_splits().end(),
+        "make-data: --splits: '", s, "' is not a split (train, val, test)");
   GEARS_CHECK(object_resolution >= 8, "make-data: object resolution must be at least 8");
   GEARS_CHECK(kinds.empty() || num_objects > 0,
               "make-data: --kinds selects procedural objects; give --objects N");
@@ -702,6 +714,13 @@ MakeDataSummary make_data(const MakeDataOptions& options) {
     r.shards[static_cast<size_t>(
                  shard_of[static_cast<size_t>(r.plan[static_cast<size_t>(j)].transfer_of)])]
         .push_back(j);
+  // only_splits: the other objects leave their shards, which keep their names and the made
+  // objects their seeds (by plan index), so those clips are a full run's.
+  for (std::vector<int>& ids : r.shards)
+    ids.erase(
+        std::remove_if(ids.begin(), ids.end(),
+                       [&](int i) { return !is_made(options, r.plan[static_cast<size_t>(i)]); }),
+        ids.end());
   r.manifest = make_manifest(r);
   if (options.shard_count > 1)
     r.manifest["job"] = {{"index", options.shard_index}, {"count", options.shard_count}};

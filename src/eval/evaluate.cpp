@@ -33,8 +33,9 @@ void EvalOptions::validate() const {
   GEARS_CHECK(contact_samples >= 1, "eval: contact samples must be at least 1");
 }
 
-EvalObject::EvalObject(TriangleMesh mesh, const EvalOptions& options)
-    : m_mesh(std::move(mesh)),
+EvalObject::EvalObject(TriangleMesh mesh, const EvalOptions& options, std::string name)
+    : m_name(std::move(name)),
+      m_mesh(std::move(mesh)),
       m_query(std::make_unique<MeshQuery>(m_mesh)),
       m_surface(std::make_unique<ObjectSurface>(m_mesh, options.contact_samples, options.seed)) {}
 
@@ -270,7 +271,9 @@ EvalReport evaluate_dataset(const Dataset& dataset, const HandModel& right_hand,
     if (it == objects.end()) {
       TriangleMesh mesh = TriangleMesh::of_sequence(dataset.path(id), raw);
       if (raw.side == "left") mesh = mirror_mesh(mesh);
-      it = objects.emplace(key, std::make_unique<EvalObject>(std::move(mesh), options.metrics))
+      it = objects
+               .emplace(key, std::make_unique<EvalObject>(std::move(mesh), options.metrics,
+                                                          entry.object))
                .first;
     }
     const EvalObject& object = *it->second;

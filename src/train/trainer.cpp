@@ -16,6 +16,7 @@
 #include "gears/core/joints.hpp"
 #include "gears/core/log.hpp"
 #include "gears/core/progress.hpp"
+#include "gears/hand/pose_hand.hpp"
 #include "gears/io/atomic_file.hpp"
 #include "gears/nn/checkpoint.hpp"
 #include "gears/train/finger_bending.hpp"
@@ -24,6 +25,11 @@
 namespace fs = std::filesystem;
 
 namespace gears {
+
+torch::Tensor rest_skeleton_tensor(const HandModel& hand) {
+  const Points rest = rest_skeleton(hand, Eigen::VectorXf::Zero(hand.num_betas()));
+  return torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
+}
 
 struct Trainer::Batch {
   std::vector<WindowInputs> inputs;
@@ -363,10 +369,13 @@ std::vector<EpochRecord> Trainer::run() {
     rec.val_mpjpe = v.refined_mpjpe;
     m_records.push_back(rec);
     if (m_dist->is_main()) {
+      const std::string val_text =
+          v.windows == 0 ? "no validation clips (best.ckpt: the lowest training MPJPE)"
+                         : "val MPJPE " + std::to_string(1e3 * rec.val_mpjpe) + " mm (init " +
+                               std::to_string(1e3 * rec.val_init_mpjpe) + " mm)";
       log_info("epoch " + std::to_string(epoch) + ": loss " + std::to_string(rec.train_loss) +
-               ", val MPJPE " + std::to_string(1e3 * rec.val_mpjpe) + " mm (init " +
-               std::to_string(1e3 * rec.val_init_mpjpe) + " mm), " +
-               std::to_string(static_cast<int>(rec.windows_per_second)) + " windows/s (" +
+               ", " + val_text + ", " + std::to_string(static_cast<int>(rec.windows_per_second)) +
+               " windows/s (" +
                std::to_string(static_cast<int>(100 * rec.sensor_wait_seconds / rec.seconds)) +
                " % waiting for sensors, " +
                std::to_string(static_cast<int>(100 * rec.local_sensing_seconds / rec.seconds)) +

@@ -126,6 +126,40 @@ TEST(DatasetMake, SameSeedGivesByteIdenticalFoldersAndOtherSeedsDiffer) {
   EXPECT_NE(folder_bytes(a)["dataset.json"], folder_bytes(c)["dataset.json"]);
 }
 
+TEST(DatasetMake, OnlyTheTestSplitMakesTheFullRunsTestClips) {
+  // --splits test: the test objects alone, their clips byte for byte a full run's.
+  const fs::path full = temp_dir("splits_full"), part = temp_dir("splits_part");
+  MakeDataOptions o = small_options(full);
+  o.num_objects = 6;
+  o.objects_per_shard = 2;
+  make_data(o);
+  o.output = part.string();
+  o.only_splits = {"test"};
+  make_data(o);
+  const Dataset a = Dataset::open(full.string()), b = Dataset::open(part.string());
+  ASSERT_TRUE(b.complete());
+  EXPECT_TRUE(b.sequences("train").empty());
+  EXPECT_TRUE(b.sequences("val").empty());
+  ASSERT_FALSE(a.sequences("test").empty());
+  ASSERT_EQ(a.sequences("test").size(), b.sequences("test").size());
+  const auto bytes_a = folder_bytes(full), bytes_b = folder_bytes(part);
+  for (int id : b.sequences("test")) {
+    const std::string f = b.entry(id).file;
+    ASSERT_TRUE(bytes_a.count(f)) << f << " is not a file of the full run";
+    EXPECT_TRUE(bytes_a.at(f) == bytes_b.at(f)) << f << " differs";
+  }
+  for (const DatasetObject& obj : b.objects()) EXPECT_EQ(obj.split, "test") << obj.name;
+  // A split that does not exist is refused, naming it.
+  o.output = temp_dir("splits_bad").string();
+  o.only_splits = {"tset"};
+  try {
+    make_data(o);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'tset'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DatasetMake, ResumeAfterAKillLosesNothing) {
   const fs::path full = temp_dir("resume_full"), cut = temp_dir("resume_cut");
   make_data(small_options(full));

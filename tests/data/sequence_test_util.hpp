@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "gears/core/error.hpp"
 #include "gears/core/rotation.hpp"
@@ -57,6 +58,32 @@ inline StaticGrasp grasp_from_above(const HandModel& model, const TriangleMesh& 
 inline PosedHand pose_params(const HandModel& model, const Eigen::VectorXf& betas,
                              const Vec3& orient, const Eigen::VectorXf& pose, const Vec3& transl) {
   return pose_hand(model, make_hand_pose(betas, orient, pose, transl));
+}
+
+/// A cheap GraspSource (MakeDataOptions::grasp_source): `count` hands over the object's top,
+/// each turned 0.8 rad further about z, the lowest hand vertex 1 mm into the top over the
+/// object's centre, so that clips of them are in contact.
+inline std::vector<StaticGrasp> grasps_touching_the_top(const HandModel& h,
+                                                        const TriangleMesh& object,
+                                                        const std::string& object_name, int count,
+                                                        uint64_t, GraspSynthesisStats* stats) {
+  std::vector<StaticGrasp> grasps;
+  for (int i = 0; i < count; ++i) {
+    const Mat3d R = Eigen::AngleAxisd(0.8 * i, Vec3d::UnitZ()).toRotationMatrix() *
+                    Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitX()).toRotationMatrix();
+    StaticGrasp g = grasp_from_above(h, object, 0.0f, matrix_to_axis_angle(R).cast<float>());
+    const Points v = pose_params(h, g.betas, g.orient, g.pose, g.transl).verts;
+    Eigen::Index low;
+    v.col(2).minCoeff(&low);
+    const Eigen::AlignedBox3f ob = object.bounding_box();
+    g.transl += Vec3(ob.center().x() - v(low, 0), ob.center().y() - v(low, 1),
+                     ob.max().z() - 0.001f - v(low, 2));
+    g.object = object_name;
+    g.contact_fingers = kThumbBit | kIndexBit | kMiddleBit;
+    grasps.push_back(g);
+  }
+  if (stats) stats->tried += count;
+  return grasps;
 }
 
 }  // namespace gears::test

@@ -49,30 +49,7 @@ std::string tiny_dataset(const std::string& name, uint64_t seed = 5) {
   o.progress = false;
   o.sequence.approach_frames = 8;
   o.sequence.carry_frames = 4;
-  o.grasp_source = [](const HandModel& h, const TriangleMesh& object,
-                      const std::string& object_name, int count, uint64_t,
-                      GraspSynthesisStats* stats) {
-    std::vector<StaticGrasp> grasps;
-    for (int i = 0; i < count; ++i) {
-      const Mat3d R = Eigen::AngleAxisd(0.8 * i, Vec3d::UnitZ()).toRotationMatrix() *
-                      Eigen::AngleAxisd(M_PI / 2, Vec3d::UnitX()).toRotationMatrix();
-      StaticGrasp g =
-          test::grasp_from_above(h, object, 0.0f, matrix_to_axis_angle(R).cast<float>());
-      // The lowest hand vertex 1 mm into the top of the object, over its centre, so the
-      // clips' carry frames are in contact.
-      const Points v = test::pose_params(h, g.betas, g.orient, g.pose, g.transl).verts;
-      Eigen::Index low;
-      v.col(2).minCoeff(&low);
-      const Eigen::AlignedBox3f ob = object.bounding_box();
-      g.transl += Vec3(ob.center().x() - v(low, 0), ob.center().y() - v(low, 1),
-                       ob.max().z() - 0.001f - v(low, 2));
-      g.object = object_name;
-      g.contact_fingers = kThumbBit | kIndexBit | kMiddleBit;
-      grasps.push_back(g);
-    }
-    if (stats) stats->tried += count;
-    return grasps;
-  };
+  o.grasp_source = test::grasps_touching_the_top;
   make_data(o);
   return out.string();
 }
@@ -293,6 +270,41 @@ TEST(EvalCli, SplitAllAndTheRetrievalDatabaseOfAnotherDataset) {
               &err),
       2);
   EXPECT_NE(err.find("--retrieval-data DIR"), std::string::npos) << err;
+}
+
+TEST(EvalCli, AdaptedModelsByObject) {
+  // --adapted DIR takes each test object's own checkpoint, DIR/OBJECT.ckpt. With the model
+  // itself as every object's checkpoint, "gears, adapted" is the "gears" row; an object without
+  // one is an error naming the file and the command that makes it.
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const CliInputs inputs = cli_inputs("adapted");
+  const Dataset data = Dataset::open(inputs.data);
+  const fs::path adapted = work_dir() / "adapted" / "per_object";
+  fs::remove_all(adapted);
+  fs::create_directories(adapted);
+  auto eval = [&](const fs::path& out, std::string* printed) {
+    fs::remove_all(out);
+    return run_cli("eval --model " + inputs.model + " --data " + inputs.data +
+                       " --split test --no-truth --no-progress --frame-step 4 --adapted " +
+                       adapted.string() + " -o " + out.string(),
+                   printed);
+  };
+  std::string printed;
+  EXPECT_EQ(eval(work_dir() / "adapted" / "missing", &printed), 2);
+  const std::string object = data.entry(data.sequences("test").front()).object;
+  EXPECT_NE(printed.find(object + ".ckpt"), std::string::npos) << printed;
+  EXPECT_NE(printed.find("gears adapt"), std::string::npos) << printed;
+
+  for (int id : data.sequences("test"))
+    fs::copy_file(inputs.model, adapted / (data.entry(id).object + ".ckpt"),
+                  fs::copy_options::overwrite_existing);
+  const fs::path out = work_dir() / "adapted" / "report";
+  ASSERT_EQ(eval(out, &printed), 0) << printed;
+  const EvalReport r = parse_report_json(test::read_text(out / "report.json"), "report.json");
+  ASSERT_EQ(r.overall.size(), 2u);  // gears, gears adapted
+  EXPECT_EQ(r.overall[1].method, "gears, adapted");
+  EXPECT_NEAR(r.overall[1].mpjpe, r.overall[0].mpjpe, 1e-9);
+  EXPECT_NEAR(r.overall[1].penetration_depth, r.overall[0].penetration_depth, 1e-9);
 }
 
 TEST(EvalJournal, AKilledRunContinuesWhereItStoppedWithTheSameReport) {

@@ -56,6 +56,10 @@ struct MakeDataOptions {
   int objects_per_shard = 4;
   double val_fraction = 0.1;   ///< share of objects held out for validation
   double test_fraction = 0.1;  ///< and for testing (at least one each from 3 objects on)
+  /// Make only the objects of these splits ("train", "val", "test"; empty: all), e.g. the test
+  /// split alone to evaluate on. The splits are drawn as in a full run and every object keeps
+  /// its seeds, so the clips made are the same as a full run's.
+  std::vector<std::string> only_splits;
 
   // Run control (not generator settings).
   int shard_index = 0;  ///< --shard i/N: this job makes shards k with k mod N = i

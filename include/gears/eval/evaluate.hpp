@@ -41,7 +41,10 @@ struct EvalOptions {
 /// surface samples of the contact maps. Not copyable (the query owns an Embree scene).
 class EvalObject {
  public:
-  EvalObject(TriangleMesh mesh, const EvalOptions& options);
+  /// `name`: the dataset's name of the object (DatasetEntry::object), for methods that differ
+  /// by object (e.g. one adapted model per object).
+  EvalObject(TriangleMesh mesh, const EvalOptions& options, std::string name = "");
+  const std::string& name() const { return m_name; }
   const TriangleMesh& mesh() const { return m_mesh; }
   const MeshQuery& query() const { return *m_query; }
   const ObjectSurface& surface() const { return *m_surface; }
@@ -49,6 +52,7 @@ class EvalObject {
   std::shared_ptr<const SdfGrid> penetration_field() const;
 
  private:
+  std::string m_name;
   TriangleMesh m_mesh;
   mutable std::shared_ptr<const SdfGrid> m_penetration;
   mutable std::once_flag m_penetration_once;

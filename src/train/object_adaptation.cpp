@@ -1,0 +1,113 @@
+#include "gears/train/object_adaptation.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <set>
+
+#include "gears/core/error.hpp"
+#include "gears/core/log.hpp"
+#include "gears/data/dataset.hpp"
+#include "gears/nn/checkpoint.hpp"
+#include "gears/train/trainer.hpp"
+
+namespace fs = std::filesystem;
+
+namespace gears {
+
+MakeDataOptions ObjectAdaptationOptions::default_data() {
+  MakeDataOptions d;
+  d.sequences_per_grasp = 2;
+  d.seed = 2;
+  return d;
+}
+
+void ObjectAdaptationOptions::validate() const {
+  GEARS_CHECK(fs::is_regular_file(mesh), "adapt: mesh ", mesh, " does not exist");
+  GEARS_CHECK(fs::is_regular_file(model), "adapt: model ", model, " does not exist");
+  GEARS_CHECK(!output.empty(), "adapt: give the adapted checkpoint's file (-o OUT.ckpt)");
+  GEARS_CHECK(grasps > 0, "adapt: --grasps must be positive, got ", grasps);
+  GEARS_CHECK(epochs > 0, "adapt: --epochs must be positive, got ", epochs);
+  GEARS_CHECK(lr > 0 && lr_min > 0 && lr_min <= lr, "adapt: the learning rates must satisfy ",
+              "0 < lr_min ≤ lr, got lr ", lr, ", lr_min ", lr_min);
+}
+
+namespace {
+
+/// The object's copy in its own folder: make-data makes clips of every mesh in a folder.
+std::string copy_object(const std::string& mesh, const fs::path& folder) {
+  fs::create_directories(folder);
+  const fs::path copy = folder / fs::path(mesh).filename();
+  if (!fs::exists(copy)) {
+    const fs::path part = copy.string() + ".part";
+    fs::copy_file(mesh, part, fs::copy_options::overwrite_existing);
+    fs::rename(part, copy);
+  }
+  return folder.string();
+}
+
+/// The clips of the object, made or finished (a killed make-data resumes).
+Dataset make_clips(const ObjectAdaptationOptions& o, const fs::path& work) {
+  MakeDataOptions d = o.data;
+  d.objects_dir = copy_object(o.mesh, work / "object");
+  d.output = (work / "data").string();
+  d.grasps_per_object = o.grasps;
+  d.progress = o.progress;
+  const fs::path manifest = work / "data" / "dataset.json";
+  if (fs::exists(manifest) && Dataset::open(d.output).complete()) return Dataset::open(d.output);
+  d.resume = fs::exists(manifest);
+  make_data(d);
+  return Dataset::open(d.output);
+}
+
+}  // namespace
+
+ObjectAdaptationResult adapt_to_object(const ObjectAdaptationOptions& o) {
+  o.validate();
+  const auto start = std::chrono::steady_clock::now();
+  const fs::path work = o.work_dir.empty() ? fs::path(o.output + ".work") : fs::path(o.work_dir);
+  const Dataset clips = make_clips(o, work);
+  ObjectAdaptationResult result;
+  // One object: make-data puts it in the training split (splits start from three objects).
+  const std::vector<int> ids = clips.sequences("train");
+  GEARS_CHECK(!ids.empty(), "adapt: no grasp of ", o.mesh, " was accepted (", work / "data",
+              "); is the mesh closed and in the unit given (--unit)?");
+  result.object = clips.entry(ids.front()).object;
+  result.clips = static_cast<int>(ids.size());
+  std::set<int> grasps;
+  for (int id : ids) grasps.insert(clips.entry(id).grasp);
+  result.grasps = static_cast<int>(grasps.size());
+
+  // The base model's networks and losses, with a fine-tuning schedule of its own.
+  ModelConfig config = load_checkpoint(o.model).config;
+  config.train.lr = o.lr;
+  config.train.lr_min = o.lr_min;
+  config.train.epochs = o.epochs;
+  config.train.t0_epochs = o.epochs;
+  const HandModel hand = dataset_right_hand(clips);
+  TrainOptions t;
+  t.run_dir = (work / "run").string();
+  t.resume = fs::exists(work / "run" / "state.pt");
+  t.threads = o.threads;
+  t.init_from = o.model;
+  t.freeze_init = true;
+  t.dataset_summary = (work / "data").string();
+  Trainer trainer(config, load_training_set(t.dataset_summary, "train", config, &hand),
+                  TrainingSet{}, rest_skeleton_tensor(hand), t);
+  const std::vector<EpochRecord> log = trainer.run();
+  GEARS_CHECK(!log.empty(), "adapt: the training run ", t.run_dir, " recorded no epoch");
+  result.first_epoch_mpjpe = log.front().train_mpjpe;
+  result.last_epoch_mpjpe = log.back().train_mpjpe;
+  result.init_mpjpe = log.back().train_init_mpjpe;
+
+  Checkpoint last = load_checkpoint(t.run_dir + "/last.ckpt");
+  last.meta["adapted_to"] = {{"object", result.object},
+                             {"mesh", fs::absolute(o.mesh).lexically_normal().string()},
+                             {"grasps", result.grasps},
+                             {"clips", result.clips},
+                             {"base_model", o.model}};
+  save_checkpoint(o.output, last.model, last.config, last.meta);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace gears
