@@ -14,6 +14,8 @@
 #include "gears/data/mirror.hpp"
 #include "gears/eval/baselines.hpp"
 #include "gears/eval/report.hpp"
+#include "gears/geometry/primitives.hpp"
+#include "gears/io/mesh_io.hpp"
 #include "gears/nn/checkpoint.hpp"
 #include "io/io_test_util.hpp"
 #include "nn/reference.hpp"
@@ -305,6 +307,33 @@ TEST(EvalCli, AdaptedModelsByObject) {
   EXPECT_EQ(r.overall[1].method, "gears, adapted");
   EXPECT_NEAR(r.overall[1].mpjpe, r.overall[0].mpjpe, 1e-9);
   EXPECT_NEAR(r.overall[1].penetration_depth, r.overall[0].penetration_depth, 1e-9);
+}
+
+TEST(EvalCli, AdaptMakesAModelOfOneObject) {
+  // `gears adapt` end to end on a sphere: real grasp synthesis (two grasps), one clip each, one
+  // epoch of the tiny model; the result names the object and loads as a checkpoint.
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const fs::path dir = work_dir() / "adapt_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const TriangleMesh ball = icosphere(0.035f, 3);
+  write_mesh((dir / "ball.obj").string(), ball.vertices, ball.faces);
+  const std::string model = tiny_checkpoint("adapt_cli/tiny.ckpt", true);
+  std::string printed;
+  ASSERT_EQ(run_cli("-q adapt " + (dir / "ball.obj").string() + " -o " +
+                        (dir / "ball.ckpt").string() + " --model " + model +
+                        " --grasps 2 --sequences-per-grasp 1 --no-left --epochs 1 --threads 1",
+                    &printed),
+            0)
+      << printed;
+  EXPECT_NE(printed.find("adapted to 'ball': 2 grasps, 2 clips"), std::string::npos) << printed;
+  const Checkpoint adapted = load_checkpoint((dir / "ball.ckpt").string());
+  EXPECT_EQ(adapted.meta["adapted_to"]["object"], "ball");
+  EXPECT_EQ(adapted.meta["init_from"], model);
+  EXPECT_EQ(run_cli("adapt " + (dir / "ball.obj").string() + " -o " + (dir / "ball.npz").string(),
+                    &printed),
+            2);  // not a checkpoint's name, refused before any work
+  EXPECT_NE(printed.find(".ckpt"), std::string::npos) << printed;
 }
 
 TEST(EvalJournal, AKilledRunContinuesWhereItStoppedWithTheSameReport) {
