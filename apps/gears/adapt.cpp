@@ -65,7 +65,8 @@ void add_adapt_command(CLI::App& app) {
   cmd->add_option("--hand", o.data.hand, "right hand file (default: the open hand)");
   cmd->add_option("--work", o.work_dir,
                   "work folder: the clips and the training run, kept so that a killed run "
-                  "resumes (default: OUT.ckpt.work)");
+                  "resumes (default: OUT.ckpt.work; remove it to start over with other "
+                  "settings)");
   cmd->add_option("--threads", o.threads, "torch threads (default: all cores)");
   cmd->callback([] { run(a); });
 }

@@ -52,9 +52,8 @@ Dataset make_clips(const ObjectAdaptationOptions& o, const fs::path& work) {
   d.output = (work / "data").string();
   d.grasps_per_object = o.grasps;
   d.progress = o.progress;
-  const fs::path manifest = work / "data" / "dataset.json";
-  if (fs::exists(manifest) && Dataset::open(d.output).complete()) return Dataset::open(d.output);
-  d.resume = fs::exists(manifest);
+  // A resume checks that the settings are the stored ones, and skips the complete shards.
+  d.resume = fs::exists(work / "data" / "dataset.json");
   make_data(d);
   return Dataset::open(d.output);
 }
