@@ -322,12 +322,12 @@ json make_manifest(const Run& r) {
   } else {
     settings["objects"] = {{"static_grasps", o.static_grasps}};
   }
+  if (!o.only_splits.empty()) settings["only_splits"] = o.only_splits;
   json m = {{"format", "gears-dataset"},
             {"format_version", kDatasetFormatVersion},
             {"generator", {{"tool", "gears make-data"}, {"seed", o.seed}, {"settings", settings}}},
             {"hand", {{"right", "hand/right.npz"}, {"left", o.left_hands ? "hand/left.npz" : ""}}},
             {"complete", false}};
-  if (!o.only_splits.empty()) settings["only_splits"] = o.only_splits;
   json objects = json::array();
   for (const PlannedObject& p : r.plan)
     if (is_made(o, p)) objects.push_back(object_json(p.meta));

@@ -149,6 +149,9 @@ TEST(DatasetMake, OnlyTheTestSplitMakesTheFullRunsTestClips) {
     EXPECT_TRUE(bytes_a.at(f) == bytes_b.at(f)) << f << " differs";
   }
   for (const DatasetObject& obj : b.objects()) EXPECT_EQ(obj.split, "test") << obj.name;
+  // The choice is recorded with the generator settings, which a resume compares.
+  EXPECT_EQ(load_json((part / "dataset.json").string())["generator"]["settings"]["only_splits"],
+            nlohmann::json::array({"test"}));
   // A split that does not exist is refused, naming it.
   o.output = temp_dir("splits_bad").string();
   o.only_splits = {"tset"};
