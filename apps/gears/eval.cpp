@@ -130,13 +130,14 @@ void run(const EvalArgs& a) {
   std::map<std::string, std::unique_ptr<Checkpoint>> adapted;
   if (!a.adapted.empty()) {
     GEARS_CHECK(fs::is_directory(a.adapted), "eval --adapted: ", a.adapted, " is not a folder");
-    auto pick = [&adapted, &a, device](const EvalObject& object) -> Checkpoint& {
+    auto pick = [&adapted, &a, &dataset, device](const EvalObject& object) -> Checkpoint& {
       auto it = adapted.find(object.name());
       if (it == adapted.end()) {
         const fs::path file = fs::path(a.adapted) / (object.name() + ".ckpt");
         GEARS_CHECK(fs::exists(file), "eval --adapted: no ", file.string(), " for object '",
-                    object.name(), "': make it with `gears adapt ", a.data, "/objects/",
-                    object.name(), ".obj -o ", file.string(), "`");
+                    object.name(), "': make it with `gears adapt ",
+                    (fs::path(a.data) / dataset.object(object.name()).mesh).string(), " -o ",
+                    file.string(), "`");
         it = adapted
                  .emplace(object.name(),
                           std::make_unique<Checkpoint>(load_checkpoint(file.string(), device)))

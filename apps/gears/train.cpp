@@ -17,7 +17,7 @@
 #include "gears/core/paths.hpp"
 #include "gears/data/dataset.hpp"
 #include "gears/hand/default_hand.hpp"
-#include "gears/hand/pose_hand.hpp"
+#include "gears/hand/torch_ik.hpp"
 #include "gears/train/trainer.hpp"
 
 extern char** environ;

@@ -14,8 +14,14 @@
 #include "gears/core/joints.hpp"
 #include "gears/core/types.hpp"
 #include "gears/hand/ik.hpp"
+#include "gears/hand/pose_hand.hpp"
 
 namespace gears {
+
+torch::Tensor rest_skeleton_tensor(const HandModel& hand) {
+  const Points rest = rest_skeleton(hand, Eigen::VectorXf::Zero(hand.num_betas()));
+  return torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
+}
 
 namespace {
 

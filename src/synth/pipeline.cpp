@@ -13,6 +13,7 @@
 #include "gears/data/mirror.hpp"
 #include "gears/data/sequence_synthesis.hpp"
 #include "gears/hand/pose_hand.hpp"
+#include "gears/hand/torch_ik.hpp"
 
 namespace gears::synth_detail {
 
@@ -76,8 +77,7 @@ Scene make_scene(const TriangleMesh& mesh, const HandModel& hand, bool left,
   s.hand = hand.side == "right" ? hand : hand.mirrored();
   s.mesh = left ? mirror_mesh(mesh) : mesh;
   s.surfaces = make_object_surfaces(s.mesh, config, options.seed + 17);
-  const Points rest = rest_skeleton(s.hand, Eigen::VectorXf::Zero(s.hand.num_betas()));
-  s.rest = torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
+  s.rest = rest_skeleton_tensor(s.hand);
   s.query = std::make_unique<MeshQuery>(s.mesh);
   s.betas = betas;
   if (betas.size()) s.hand_rest = rest_skeleton(s.hand, betas);

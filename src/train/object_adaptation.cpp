@@ -7,6 +7,7 @@
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
 #include "gears/data/dataset.hpp"
+#include "gears/hand/torch_ik.hpp"
 #include "gears/nn/checkpoint.hpp"
 #include "gears/train/trainer.hpp"
 

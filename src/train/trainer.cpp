@@ -16,7 +16,6 @@
 #include "gears/core/joints.hpp"
 #include "gears/core/log.hpp"
 #include "gears/core/progress.hpp"
-#include "gears/hand/pose_hand.hpp"
 #include "gears/io/atomic_file.hpp"
 #include "gears/nn/checkpoint.hpp"
 #include "gears/train/finger_bending.hpp"
@@ -25,11 +24,6 @@
 namespace fs = std::filesystem;
 
 namespace gears {
-
-torch::Tensor rest_skeleton_tensor(const HandModel& hand) {
-  const Points rest = rest_skeleton(hand, Eigen::VectorXf::Zero(hand.num_betas()));
-  return torch::from_blob(const_cast<float*>(rest.data()), {21, 3}).clone();
-}
 
 struct Trainer::Batch {
   std::vector<WindowInputs> inputs;

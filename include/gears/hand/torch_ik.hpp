@@ -4,7 +4,12 @@
 
 #include <torch/torch.h>
 
+#include "gears/hand/hand_model.hpp"
+
 namespace gears {
+
+/// The `rest` of solve_ik_batched for the mean shape of `hand`: its rest skeleton, [21, 3].
+torch::Tensor rest_skeleton_tensor(const HandModel& hand);
 
 /// Result of the batched IK.
 struct TorchIkResult {

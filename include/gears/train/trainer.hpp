@@ -9,7 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "gears/hand/hand_model.hpp"
 #include "gears/nn/config.hpp"
 #include "gears/nn/gears_model.hpp"
 #include "gears/train/distributed.hpp"
@@ -17,9 +16,6 @@
 #include "gears/train/training_log.hpp"
 
 namespace gears {
-
-/// The rest skeleton the IK aligns to: `hand`'s mean shape, [21,3].
-torch::Tensor rest_skeleton_tensor(const HandModel& hand);
 
 struct TrainOptions {
   std::string run_dir;          ///< checkpoints, state, log.csv, loss.svg
