@@ -11,30 +11,37 @@
 #      "gears, adapted" on the same clips (no retrieval: the training split is not made)
 #
 #   tools/analysis/adapt_default_test.sh [OUT] [JOBS]      (JOBS objects at a time, 1 thread each)
+#
+# GRASPS (120) and EPOCHS (6) in the environment change step 2; DATA=DIR takes the test split
+# made by an earlier run instead of making it again (session 21: GRASPS=240 EPOCHS=8
+# DATA=runs/s20-default-test/data into runs/s21-adapt240).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 run=${1:-runs/s20-default-test}
 jobs=${2:-2}
 gears=build/apps/gears/gears
+grasps=${GRASPS:-120}
+epochs=${EPOCHS:-6}
+data=${DATA:-$run/data}
 mkdir -p "$run/adapted"
 
 resume=()
-[[ -f "$run/data/dataset.json" ]] && resume=(--resume)
-"$gears" make-data -o "$run/data" --objects 192 --grasps-per-object 8 --seed 2024 --splits test \
+[[ -f "$data/dataset.json" ]] && resume=(--resume)
+"$gears" make-data -o "$data" --objects 192 --grasps-per-object 8 --seed 2024 --splits test \
   "${resume[@]}"
 
 adapt_one() {
   local name=$1
   [[ -f "$run/adapted/$name.ckpt" ]] && return 0
-  "$gears" adapt "$run/data/objects/$name.obj" -o "$run/adapted/$name.ckpt" --grasps 120 \
-    --sequences-per-grasp 1 --no-left --epochs 6 --threads 1 >"$run/adapted/$name.log" 2>&1
+  "$gears" adapt "$data/objects/$name.obj" -o "$run/adapted/$name.ckpt" --grasps "$grasps" \
+    --sequences-per-grasp 1 --no-left --epochs "$epochs" --threads 1 >"$run/adapted/$name.log" 2>&1
   echo "adapted $name: $(tail -2 "$run/adapted/$name.log" | head -1)"
 }
 export -f adapt_one
-export run gears
+export run gears data grasps epochs
 /usr/bin/python3 -c "import json,sys; print('\n'.join(json.load(open(sys.argv[1]))['splits']['test']))" \
-  "$run/data/dataset.json" | xargs -P "$jobs" -I{} bash -c 'adapt_one {}'
+  "$data/dataset.json" | xargs -P "$jobs" -I{} bash -c 'adapt_one {}'
 
-"$gears" eval --data "$run/data" --split test --baselines --no-retrieval --frame-step 5 \
+"$gears" eval --data "$data" --split test --baselines --no-retrieval --frame-step 5 \
   --adapted "$run/adapted" --no-progress -o "$run/eval"
 echo "adapt_default_test: report at $run/eval/report.md"
