@@ -13,7 +13,7 @@
 #   tools/analysis/adapt_default_test.sh [OUT] [JOBS]      (JOBS objects at a time, 1 thread each)
 #
 # GRASPS (120) and EPOCHS (6) in the environment change step 2; DATA=DIR takes the test split
-# made by an earlier run instead of making it again (session 21: GRASPS=240 EPOCHS=8
+# made by an earlier run as it is, without make-data (session 21: GRASPS=240 EPOCHS=8
 # DATA=runs/s20-default-test/data into runs/s21-adapt240).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -25,10 +25,12 @@ epochs=${EPOCHS:-6}
 data=${DATA:-$run/data}
 mkdir -p "$run/adapted"
 
-resume=()
-[[ -f "$data/dataset.json" ]] && resume=(--resume)
-"$gears" make-data -o "$data" --objects 192 --grasps-per-object 8 --seed 2024 --splits test \
-  "${resume[@]}"
+if [[ -z "${DATA:-}" ]]; then
+  resume=()
+  [[ -f "$data/dataset.json" ]] && resume=(--resume)
+  "$gears" make-data -o "$data" --objects 192 --grasps-per-object 8 --seed 2024 --splits test \
+    "${resume[@]}"
+fi
 
 adapt_one() {
   local name=$1
