@@ -15,6 +15,7 @@
 #include "gears/eval/evaluate.hpp"
 #include "gears/eval/report.hpp"
 #include "gears/synth/synthesize.hpp"
+#include "gears/train/object_adaptation.hpp"
 
 namespace fs = std::filesystem;
 
@@ -138,10 +139,11 @@ void run(const EvalArgs& a) {
                     object.name(), "': make it with `gears adapt ",
                     (fs::path(a.data) / dataset.object(object.name()).mesh).string(), " -o ",
                     file.string(), "`");
-        it = adapted
-                 .emplace(object.name(),
-                          std::make_unique<Checkpoint>(load_checkpoint(file.string(), device)))
-                 .first;
+        auto ckpt = std::make_unique<Checkpoint>(load_checkpoint(file.string(), device));
+        const std::string other = adapted_to_other_mesh(*ckpt, object.mesh());
+        GEARS_CHECK(other.empty(), "eval --adapted: ", file.string(), " for object '",
+                    object.name(), "': ", other);
+        it = adapted.emplace(object.name(), std::move(ckpt)).first;
       }
       return *it->second;
     };

@@ -7,9 +7,11 @@
 #include "commands.hpp"
 #include "export_glb.hpp"
 #include "gears/core/error.hpp"
+#include "gears/core/log.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/io/sequence_io.hpp"
 #include "gears/synth/synthesize.hpp"
+#include "gears/train/object_adaptation.hpp"
 
 namespace gears::cli {
 
@@ -30,6 +32,8 @@ void run(const SynthesizeArgs& a) {
   Checkpoint ckpt =
       load_checkpoint(a.model.empty() ? shipped_model("synthesize") : a.model,
                       a.device.empty() ? std::nullopt : std::optional<std::string>(a.device));
+  if (const std::string other = adapted_to_other_mesh(ckpt, mesh); !other.empty())
+    log_warn("synthesize: " + other);
   const HandModel hand = load_hand_or_default(a.hand, "right");
   SynthesisOptions o;
   o.fit = !a.no_fit;

@@ -3,10 +3,12 @@
 #include <chrono>
 #include <filesystem>
 #include <set>
+#include <sstream>
 
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
 #include "gears/data/dataset.hpp"
+#include "gears/geometry/triangle_mesh.hpp"
 #include "gears/hand/torch_ik.hpp"
 #include "gears/nn/checkpoint.hpp"
 #include "gears/train/trainer.hpp"
@@ -59,7 +61,48 @@ Dataset make_clips(const ObjectAdaptationOptions& o, const fs::path& work) {
   return Dataset::open(d.output);
 }
 
+/// What adapt records of the mesh it adapted to, so that a later use on another mesh is told:
+/// its vertex and face counts and bounding box (m).
+nlohmann::json mesh_fingerprint(const TriangleMesh& mesh) {
+  const Eigen::Vector3d lo = mesh.vertices.colwise().minCoeff().transpose().cast<double>();
+  const Eigen::Vector3d hi = mesh.vertices.colwise().maxCoeff().transpose().cast<double>();
+  return {{"vertices", mesh.vertices.rows()},
+          {"faces", mesh.faces.rows()},
+          {"box_min_m", {lo.x(), lo.y(), lo.z()}},
+          {"box_max_m", {hi.x(), hi.y(), hi.z()}}};
+}
+
+/// The largest distance between corresponding corners of two recorded boxes (m).
+double box_difference(const nlohmann::json& a, const nlohmann::json& b) {
+  double d = 0;
+  for (const char* corner : {"box_min_m", "box_max_m"})
+    for (int k = 0; k < 3; ++k)
+      d = std::max(d, std::abs(a.at(corner).at(k).get<double>() - b.at(corner).at(k).get<double>()));
+  return d;
+}
+
 }  // namespace
+
+std::string adapted_to_other_mesh(const Checkpoint& checkpoint, const TriangleMesh& mesh) {
+  const nlohmann::json& meta = checkpoint.meta;
+  if (!meta.is_object() || !meta.contains("adapted_to")) return "";
+  const nlohmann::json& to = meta["adapted_to"];
+  if (!to.contains("mesh_fingerprint")) return "";
+  const nlohmann::json& was = to["mesh_fingerprint"];
+  const nlohmann::json now = mesh_fingerprint(mesh);
+  std::ostringstream why;
+  if (was.at("vertices") != now.at("vertices") || was.at("faces") != now.at("faces"))
+    why << "it had " << was.at("vertices") << " vertices and " << was.at("faces")
+        << " faces, this one " << now.at("vertices") << " and " << now.at("faces");
+  else if (const double d = box_difference(was, now); d > 1e-3)
+    why << "their bounding boxes differ by up to " << d * 1e3 << " mm";
+  else
+    return "";
+  return "the model was adapted to object '" + to.value("object", std::string("?")) + "' (" +
+         to.value("mesh", std::string("?")) + ") and this mesh is another: " + why.str() +
+         "; adapt it to this mesh with `gears adapt`, or use the model it was adapted from (" +
+         to.value("base_model", std::string("?")) + ")";
+}
 
 ObjectAdaptationResult adapt_to_object(const ObjectAdaptationOptions& o) {
   o.validate();
@@ -104,7 +147,9 @@ ObjectAdaptationResult adapt_to_object(const ObjectAdaptationOptions& o) {
                              {"mesh", fs::absolute(o.mesh).lexically_normal().string()},
                              {"grasps", result.grasps},
                              {"clips", result.clips},
-                             {"base_model", o.model}};
+                             {"base_model", o.model},
+                             {"mesh_fingerprint",
+                              mesh_fingerprint(TriangleMesh::load(o.mesh, o.data.unit))}};
   save_checkpoint(o.output, last.model, last.config, last.meta);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -277,7 +277,7 @@ TEST(EvalCli, SplitAllAndTheRetrievalDatabaseOfAnotherDataset) {
 TEST(EvalCli, AdaptedModelsByObject) {
   // --adapted DIR takes each test object's own checkpoint, DIR/OBJECT.ckpt. With the model
   // itself as every object's checkpoint, "gears, adapted" is the "gears" row; an object without
-  // one is an error naming the file and the command that makes it.
+  // one, or one adapted to another mesh, is an error naming the file.
   if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
   const CliInputs inputs = cli_inputs("adapted");
   const Dataset data = Dataset::open(inputs.data);
@@ -296,6 +296,19 @@ TEST(EvalCli, AdaptedModelsByObject) {
   const std::string object = data.entry(data.sequences("test").front()).object;
   EXPECT_NE(printed.find(object + ".ckpt"), std::string::npos) << printed;
   EXPECT_NE(printed.find("gears adapt"), std::string::npos) << printed;
+
+  // A checkpoint adapted to another mesh (its meta says so) is refused, naming that object.
+  Checkpoint elsewhere = load_checkpoint(inputs.model);
+  elsewhere.meta["adapted_to"] = {{"object", "elsewhere"},
+                                  {"mesh_fingerprint",
+                                   {{"vertices", 3},
+                                    {"faces", 1},
+                                    {"box_min_m", {0, 0, 0}},
+                                    {"box_max_m", {1, 1, 0}}}}};
+  save_checkpoint((adapted / (object + ".ckpt")).string(), elsewhere.model, elsewhere.config,
+                  elsewhere.meta);
+  EXPECT_EQ(eval(work_dir() / "adapted" / "elsewhere", &printed), 2);
+  EXPECT_NE(printed.find("adapted to object 'elsewhere'"), std::string::npos) << printed;
 
   for (int id : data.sequences("test"))
     fs::copy_file(inputs.model, adapted / (data.entry(id).object + ".ckpt"),

@@ -1,7 +1,7 @@
 /// @file
 /// @brief adapt_to_object on a tiny model and cheap grasps of a box: the adapted checkpoint keeps
 /// the base JointInitNet and changes the displacement stage, which learns the box's clips; its
-/// meta says what it was adapted to; a second call resumes (nothing is redone); bad input is
+/// meta says what it was adapted to, and a use on another mesh is told; a second call resumes (nothing is redone); bad input is
 /// named.
 #include <gtest/gtest.h>
 
@@ -76,6 +76,15 @@ TEST(ObjectAdaptation, FineTunesTheDisplacementStageOnTheObjectsOwnClips) {
   EXPECT_EQ(meta["grasps"], 4);
   EXPECT_EQ(meta["base_model"], o.model);
   EXPECT_EQ(adapted.meta["freeze_init"], true);
+
+  // The mesh it was adapted to, and another: only the other one is reported, and named.
+  const TriangleMesh same = TriangleMesh::load(o.mesh);
+  EXPECT_EQ(adapted_to_other_mesh(adapted, same), "");
+  EXPECT_EQ(adapted_to_other_mesh(base, same), "") << "the base model is adapted to nothing";
+  const TriangleMesh wider = test::resting_box(Vec3(0.08f, 0.06f, 0.06f));
+  const std::string other = adapted_to_other_mesh(adapted, wider);
+  EXPECT_NE(other.find("adapted to object 'box'"), std::string::npos) << other;
+  EXPECT_NE(other.find("bounding boxes differ by up to 10 mm"), std::string::npos) << other;
 
   // Run again: the clips and the run are complete, nothing trains again.
   const auto log_time = fs::last_write_time(dir / "box.ckpt.work" / "run" / "log.csv");

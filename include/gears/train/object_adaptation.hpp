@@ -12,6 +12,9 @@
 
 namespace gears {
 
+struct Checkpoint;
+struct TriangleMesh;
+
 struct ObjectAdaptationOptions {
   std::string mesh;    ///< the object's mesh file (its template frame; `data.unit` its unit)
   std::string model;   ///< the checkpoint adapted (e.g. the shipped model)
@@ -48,5 +51,11 @@ struct ObjectAdaptationResult {
 /// last epoch's checkpoint to `options.output`, its meta recording `adapted_to` (object, mesh,
 /// grasps, clips, base model). Throws gears::Error when no grasp of the object is accepted.
 ObjectAdaptationResult adapt_to_object(const ObjectAdaptationOptions& options);
+
+/// Empty when `checkpoint` was not adapted to an object (no `adapted_to` in its meta, or one
+/// written before the mesh's vertex and face counts and bounding box were recorded) or was
+/// adapted to a mesh like `mesh` (the same counts, the box's corners within 1 mm); else a
+/// message naming the object it was adapted to and how `mesh` differs. `mesh` is in metres.
+std::string adapted_to_other_mesh(const Checkpoint& checkpoint, const TriangleMesh& mesh);
 
 }  // namespace gears
