@@ -600,19 +600,11 @@ Npz Npz::load(const std::string& path) {
     GEARS_CHECK(!(probe.gcount() == 6 && std::memcmp(magic, kMagic, 6) == 0), path,
                 ": is a single .npy array, not an .npz archive; load it with load_npy");
   }
-  int err = 0;
-  zip_t* za = zip_open(path.c_str(), ZIP_RDONLY, &err);
-  GEARS_CHECK(za != nullptr, path, ": cannot read as .npz (", zip_error_text(err),
-              "); write it with numpy.savez or numpy.savez_compressed");
-  std::unique_ptr<zip_t, void (*)(zip_t*)> guard(za, [](zip_t* z) { zip_discard(z); });
-
+  const ZipReader zip(path, ".npz", "write it with numpy.savez or numpy.savez_compressed");
   Npz npz;
   npz.m_source = path;
-  const zip_int64_t n = zip_get_num_entries(za, 0);
-  for (zip_int64_t i = 0; i < n; ++i) {
-    const char* raw_name = zip_get_name(za, static_cast<zip_uint64_t>(i), 0);
-    GEARS_CHECK(raw_name != nullptr, path, ": damaged archive (entry ", i, " has no name)");
-    std::string name = raw_name;
+  for (std::size_t i = 0; i < zip.entries().size(); ++i) {
+    const std::string& name = zip.entries()[i].name;
     if (!name.empty() && name.back() == '/') continue;  // folder entry
     if (name.size() < 4 || name.compare(name.size() - 4, 4, ".npy") != 0) {
       log_warn(path + ": skipping entry '" + name + "', which is not an .npy array");
@@ -620,18 +612,10 @@ Npz Npz::load(const std::string& path) {
     }
     const std::string key = name.substr(0, name.size() - 4);
     const std::string where = path + ": key '" + key + "'";
-    zip_file_t* zf = zip_fopen_index(za, static_cast<zip_uint64_t>(i), 0);
-    GEARS_CHECK(zf != nullptr, where, ": cannot open entry (", zip_strerror(za), ")");
-    std::unique_ptr<zip_file_t, int (*)(zip_file_t*)> fguard(zf, zip_fclose);
+    ZipReader::EntryStream in = zip.open(i);
     try {
       NpyArray a = read_npy_stream(
-          [&](void* buf, size_t want) -> size_t {
-            const zip_int64_t r = zip_fread(zf, buf, want);
-            GEARS_CHECK(r >= 0, where, ": cannot decompress (", zip_file_strerror(zf),
-                        "); the file is damaged");
-            return static_cast<size_t>(r);
-          },
-          where);
+          [&in](void* buf, size_t want) -> size_t { return in.read(buf, want); }, where);
       npz.set(key, std::move(a));
     } catch (const Unsupported& e) {
       npz.m_unsupported.emplace_back(key, e.what());

@@ -9,6 +9,7 @@
 #include <vector>
 
 struct zip;
+struct zip_file;
 
 namespace gears {
 
@@ -22,11 +23,28 @@ class ZipReader {
     std::string name;
     std::uint64_t size = 0;  ///< uncompressed bytes
   };
-  /// `what` says what the file should have been, for the error ("a gears checkpoint").
-  ZipReader(const std::string& path, const std::string& what);
+  /// One entry, decompressed as it is read.
+  class EntryStream {
+   public:
+    /// Up to `n` bytes into `buffer`; fewer only at the entry's end. Throws gears::Error
+    /// naming the file and the entry when the data is damaged.
+    std::size_t read(void* buffer, std::size_t n);
+
+   private:
+    friend class ZipReader;
+    EntryStream(std::string where, zip_file* file);
+    std::string m_where;
+    std::unique_ptr<zip_file, int (*)(zip_file*)> m_file;
+  };
+
+  /// `what` says what the file should have been, for the error ("a gears checkpoint"), and
+  /// `hint` what to do about it, if anything.
+  ZipReader(const std::string& path, const std::string& what, const std::string& hint = "");
   const std::vector<Entry>& entries() const { return m_entries; }
   /// The uncompressed bytes of entry `index`.
   std::string read(std::size_t index) const;
+  /// Entry `index` to be read in pieces (an npz array straight into its buffer).
+  EntryStream open(std::size_t index) const;
 
  private:
   std::string m_path;

@@ -250,6 +250,15 @@ TEST(Npz, FileErrorsNameTheFile) {
   z.save(full, false);
   std::filesystem::resize_file(full, std::filesystem::file_size(full) / 2);
   EXPECT_THROW(Npz::load(full), Error);
+  // Damaged compressed data: the entry's bytes changed in the middle of the deflate stream.
+  const std::string damaged = dir.file("damaged.npz");
+  Npz noisy;
+  noisy.set("noise", MatrixXfR::Random(200, 50).eval());
+  noisy.save(damaged, true);
+  std::string bytes = gears::test::read_text(damaged);
+  for (std::size_t k = bytes.size() / 2; k < bytes.size() / 2 + 64; ++k) bytes[k] = char(~bytes[k]);
+  gears::test::write_text(damaged, bytes);
+  expect_error([&] { Npz::load(damaged); }, {"damaged.npz", "noise.npy", "damaged"});
 }
 
 TEST(Npz, EmptyArchiveAndOverwrite) {
