@@ -77,7 +77,8 @@ double box_difference(const nlohmann::json& a, const nlohmann::json& b) {
   double d = 0;
   for (const char* corner : {"box_min_m", "box_max_m"})
     for (int k = 0; k < 3; ++k)
-      d = std::max(d, std::abs(a.at(corner).at(k).get<double>() - b.at(corner).at(k).get<double>()));
+      d = std::max(d,
+                   std::abs(a.at(corner).at(k).get<double>() - b.at(corner).at(k).get<double>()));
   return d;
 }
 
@@ -143,13 +144,13 @@ ObjectAdaptationResult adapt_to_object(const ObjectAdaptationOptions& o) {
   result.init_mpjpe = log.back().train_init_mpjpe;
 
   Checkpoint last = load_checkpoint(t.run_dir + "/last.ckpt");
-  last.meta["adapted_to"] = {{"object", result.object},
-                             {"mesh", fs::absolute(o.mesh).lexically_normal().string()},
-                             {"grasps", result.grasps},
-                             {"clips", result.clips},
-                             {"base_model", o.model},
-                             {"mesh_fingerprint",
-                              mesh_fingerprint(TriangleMesh::load(o.mesh, o.data.unit))}};
+  last.meta["adapted_to"] = {
+      {"object", result.object},
+      {"mesh", fs::absolute(o.mesh).lexically_normal().string()},
+      {"grasps", result.grasps},
+      {"clips", result.clips},
+      {"base_model", o.model},
+      {"mesh_fingerprint", mesh_fingerprint(TriangleMesh::load(o.mesh, o.data.unit))}};
   save_checkpoint(o.output, last.model, last.config, last.meta);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

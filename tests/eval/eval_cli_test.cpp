@@ -299,12 +299,10 @@ TEST(EvalCli, AdaptedModelsByObject) {
 
   // A checkpoint adapted to another mesh (its meta says so) is refused, naming that object.
   Checkpoint elsewhere = load_checkpoint(inputs.model);
-  elsewhere.meta["adapted_to"] = {{"object", "elsewhere"},
-                                  {"mesh_fingerprint",
-                                   {{"vertices", 3},
-                                    {"faces", 1},
-                                    {"box_min_m", {0, 0, 0}},
-                                    {"box_max_m", {1, 1, 0}}}}};
+  elsewhere.meta["adapted_to"] = {
+      {"object", "elsewhere"},
+      {"mesh_fingerprint",
+       {{"vertices", 3}, {"faces", 1}, {"box_min_m", {0, 0, 0}}, {"box_max_m", {1, 1, 0}}}}};
   save_checkpoint((adapted / (object + ".ckpt")).string(), elsewhere.model, elsewhere.config,
                   elsewhere.meta);
   EXPECT_EQ(eval(work_dir() / "adapted" / "elsewhere", &printed), 2);

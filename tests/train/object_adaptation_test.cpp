@@ -1,8 +1,8 @@
 /// @file
 /// @brief adapt_to_object on a tiny model and cheap grasps of a box: the adapted checkpoint keeps
 /// the base JointInitNet and changes the displacement stage, which learns the box's clips; its
-/// meta says what it was adapted to, and a use on another mesh is told; a second call resumes (nothing is redone); bad input is
-/// named.
+/// meta says what it was adapted to, and a use on another mesh is told; a second call resumes
+/// (nothing is redone); bad input is named.
 #include <gtest/gtest.h>
 
 #include <filesystem>
