@@ -60,7 +60,29 @@ void check_motion(const HandMotion& m, int T, int V, const char* what) {
               " has a NaN or infinite value");
 }
 
+/// Frames and MPJPE (mm) of each phase bin of a clip whose grasp frame is `grasp_frame`.
+void measure_phases(const MatrixXfR& pred, const MatrixXfR& truth, int grasp_frame,
+                    SequenceMetrics& m) {
+  const int T = static_cast<int>(truth.rows());
+  m.phase_frames.assign(kPhaseBins, 0);
+  m.phase_mpjpe.assign(kPhaseBins, std::numeric_limits<double>::quiet_NaN());
+  for (int t = 0; t < T;) {  // the bins' frames are consecutive
+    const int k = phase_bin_of(t - grasp_frame);
+    int end = t;
+    while (end < T && phase_bin_of(end - grasp_frame) == k) ++end;
+    m.phase_frames[k] = end - t;
+    m.phase_mpjpe[k] = 1e3 * mpjpe(pred.middleRows(t, end - t), truth.middleRows(t, end - t));
+    t = end;
+  }
+}
+
 }  // namespace
+
+int phase_bin_of(int offset) {
+  const int k = offset >= 0 ? offset / kPhaseBinFrames + kPhaseBinsBefore
+                            : kPhaseBinsBefore - (-offset + kPhaseBinFrames - 1) / kPhaseBinFrames;
+  return std::clamp(k, 0, kPhaseBins - 1);
+}
 
 SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth,
                                  const Faces& hand_faces, const EvalObject& object,
@@ -85,6 +107,7 @@ SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth
     m.held_frames = T - grasp_frame;
     m.mpjpe_held =
         1e3 * mpjpe(pred.joints.bottomRows(m.held_frames), truth.joints.bottomRows(m.held_frames));
+    measure_phases(pred.joints, truth.joints, grasp_frame, m);
   }
   m.jitter = 1e3 * jitter(pred.joints);
 
@@ -137,6 +160,24 @@ std::vector<double> pooled_joint_error(const std::vector<SequenceMetrics>& rows,
   return pooled;
 }
 
+/// The rows' phase bins pooled, each weighted by its frames, over the rows that have them.
+void pool_phases(const std::vector<SequenceMetrics>& rows, MetricSummary& s) {
+  std::vector<double> sum(kPhaseBins, 0.0);
+  for (const SequenceMetrics& r : rows) {
+    if (r.phase_frames.size() != static_cast<size_t>(kPhaseBins)) continue;
+    if (s.phase_frames.empty()) s.phase_frames.assign(kPhaseBins, 0);
+    for (int k = 0; k < kPhaseBins; ++k)
+      if (r.phase_frames[k] > 0) {
+        s.phase_frames[k] += r.phase_frames[k];
+        sum[k] += r.phase_mpjpe[k] * r.phase_frames[k];
+      }
+  }
+  if (s.phase_frames.empty()) return;
+  for (int k = 0; k < kPhaseBins; ++k)
+    s.phase_mpjpe.push_back(s.phase_frames[k] ? sum[k] / s.phase_frames[k]
+                                              : std::numeric_limits<double>::quiet_NaN());
+}
+
 }  // namespace
 
 MetricSummary summarize(const std::vector<SequenceMetrics>& rows, const std::string& method,
@@ -165,6 +206,7 @@ MetricSummary summarize(const std::vector<SequenceMetrics>& rows, const std::str
   s.mpjpe = mean(mp, s.frames);
   s.mpjpe_held = mean(held, s.held_frames);
   s.joint_error = pooled_joint_error(rows, s.frames);
+  pool_phases(rows, s);
   s.jitter = mean(jit, s.jitter_frames);
   s.penetration_depth = mean(pd, s.mesh_frames);
   s.intersection_volume = mean(iv, s.mesh_frames);

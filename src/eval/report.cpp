@@ -85,6 +85,19 @@ std::vector<double> read_numbers(const nlohmann::json& j, const char* key,
   return out;
 }
 
+/// An optional array of integers (absent in reports written before it existed).
+std::vector<int> read_ints(const nlohmann::json& j, const char* key, const std::string& where) {
+  const nlohmann::json* v = detail::json_find(j, key, where);
+  if (!v) return {};
+  GEARS_CHECK(v->is_array(), where, ": key '", key, "' must be an array");
+  std::vector<int> out;
+  for (const nlohmann::json& x : *v) {
+    GEARS_CHECK(x.is_number_integer(), where, ": key '", key, "' must hold integers");
+    out.push_back(x.get<int>());
+  }
+  return out;
+}
+
 /// The held-frame MPJPE, absent in reports written before it existed (then 0 frames, NaN).
 void read_held(const nlohmann::json& j, const std::string& where, int& frames, double& mpjpe) {
   frames = detail::json_find(j, "held_frames", where) ? read_int(j, "held_frames", where) : 0;
@@ -108,6 +121,10 @@ void put_metrics(nlohmann::json& j, const Metrics& m) {
   j["jitter_mm_per_frame2"] = number(m.jitter);
   j["contact_ratio_pct"] = number(m.contact_ratio);
   j["joint_error_mm"] = numbers(m.joint_error);
+  if (!m.phase_frames.empty()) {
+    j["phase_frames"] = m.phase_frames;
+    j["phase_mpjpe_mm"] = numbers(m.phase_mpjpe);
+  }
 }
 
 /// put_metrics' inverse.
@@ -127,6 +144,12 @@ void get_metrics(const nlohmann::json& j, const std::string& where, Metrics& m) 
   m.jitter = read_number(j, "jitter_mm_per_frame2", where);
   m.contact_ratio = read_number(j, "contact_ratio_pct", where);
   m.joint_error = read_numbers(j, "joint_error_mm", where);
+  m.phase_frames = read_ints(j, "phase_frames", where);
+  m.phase_mpjpe = read_numbers(j, "phase_mpjpe_mm", where);
+  GEARS_CHECK(m.phase_frames.size() == m.phase_mpjpe.size() &&
+                  (m.phase_frames.empty() || m.phase_frames.size() == size_t(kPhaseBins)),
+              where, ": keys 'phase_frames' and 'phase_mpjpe_mm' must hold ", kPhaseBins,
+              " values each");
 }
 
 nlohmann::json summary_json(const MetricSummary& s) {
@@ -205,6 +228,50 @@ std::string per_joint_markdown(const EvalReport& report) {
   return o.str();
 }
 
+/// The label of phase bin k: frames from the grasp frame.
+std::string phase_label(int k) {
+  if (k == 0) return "< " + std::to_string(phase_bin_start(1));
+  if (k == kPhaseBins - 1) return "≥ " + std::to_string(phase_bin_start(k));
+  return std::to_string(phase_bin_start(k)) + "…" + std::to_string(phase_bin_start(k + 1));
+}
+
+/// MPJPE by phase bin, one row per method that has them (the ground truth left out), and the
+/// full model's ratio to JointInitNet alone when both are there; empty when no method has them.
+std::string phases_markdown(const EvalReport& report) {
+  std::vector<const MetricSummary*> rows;
+  const MetricSummary *full = nullptr, *init = nullptr;
+  for (const MetricSummary& s : report.overall) {
+    if (s.phase_mpjpe.size() != size_t(kPhaseBins) || s.method == "ground truth") continue;
+    rows.push_back(&s);
+    if (s.method == "gears") full = &s;
+    if (s.method == "JointInitNet alone") init = &s;
+  }
+  if (rows.empty()) return "";
+  std::ostringstream o;
+  o << "## By time from the grasp frame\n\nMPJPE (mm) over the frames that many frames after "
+       "each clip's grasp frame (negative: the reach before it), in bins of "
+    << kPhaseBinFrames << "; the last row counts the frames.\n\n| method |";
+  for (int k = 0; k < kPhaseBins; ++k) o << " " << phase_label(k) << " |";
+  o << "\n|---|";
+  for (int k = 0; k < kPhaseBins; ++k) o << "---:|";
+  o << "\n";
+  for (const MetricSummary* s : rows) {
+    o << "| " << s->method << " |";
+    for (int k = 0; k < kPhaseBins; ++k) o << " " << fixed(s->phase_mpjpe[k], 2) << " |";
+    o << "\n";
+  }
+  if (full && init) {
+    o << "| *gears / JointInitNet alone* |";
+    for (int k = 0; k < kPhaseBins; ++k)
+      o << " *" << fixed(full->phase_mpjpe[k] / init->phase_mpjpe[k], 3) << "* |";
+    o << "\n";
+  }
+  o << "| *frames* |";
+  for (int k = 0; k < kPhaseBins; ++k) o << " *" << rows.front()->phase_frames[k] << "* |";
+  o << "\n";
+  return o.str();
+}
+
 }  // namespace
 
 std::string overall_table_markdown(const EvalReport& report) {
@@ -266,6 +333,7 @@ std::string report_markdown(const EvalReport& report) {
       << " |\n\n";
   }
 
+  if (const std::string phases = phases_markdown(report); !phases.empty()) o << phases << "\n";
   o << "## Per object\n\n"
     << "| object | method | sequences | frames | MPJPE (mm) | MPJPE held (mm) | PD (mm) | "
        "IV (cm³) | C-IoU (%) | jitter (mm/frame²) | contact ratio (%) |\n"
@@ -303,6 +371,8 @@ MetricSummary as_summary(const SequenceMetrics& r) {
   s.jitter = r.jitter;
   s.contact_ratio = r.contact_ratio;
   s.joint_error = r.joint_error;
+  s.phase_frames = r.phase_frames;
+  s.phase_mpjpe = r.phase_mpjpe;
   return s;
 }
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numeric>
 #include <fstream>
 #include <stdexcept>
 
@@ -159,6 +160,13 @@ TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
     EXPECT_GT(r.overall[i].held_frames, 0) << expected[i];
     EXPECT_LT(r.overall[i].held_frames, r.overall[i].frames) << expected[i];
     EXPECT_TRUE(std::isfinite(r.overall[i].mpjpe_held)) << expected[i];
+    // and by phase: every frame in one bin, the bins from 0 on holding the held frames.
+    const std::vector<int>& bins = r.overall[i].phase_frames;
+    ASSERT_EQ(bins.size(), size_t(kPhaseBins)) << expected[i];
+    EXPECT_EQ(std::accumulate(bins.begin(), bins.end(), 0), r.overall[i].frames) << expected[i];
+    EXPECT_EQ(std::accumulate(bins.begin() + kPhaseBinsBefore, bins.end(), 0),
+              r.overall[i].held_frames)
+        << expected[i];
   }
   EXPECT_EQ(r.options.frame_step, 2);
   EXPECT_DOUBLE_EQ(r.overall[0].mpjpe, 0.0);  // the truth against itself

@@ -201,13 +201,39 @@ TEST(EvalMetrics, JointErrorAndJitterInMillimetres) {
   EXPECT_NEAR(h.mpjpe, m.mpjpe, 1e-12);
   EXPECT_EQ(m.held_frames, 0);
   EXPECT_TRUE(std::isnan(m.mpjpe_held));
+  // By phase: frames 0–2 are 3, 2 and 1 frames before the grasp frame (bin −10…0), 3–4 are
+  // the first two held frames (bin 0…10); the other bins are empty. None without a grasp frame.
+  ASSERT_EQ(h.phase_frames.size(), size_t(kPhaseBins));
+  EXPECT_EQ(h.phase_frames, (std::vector<int>{0, 0, 0, 3, 2, 0, 0, 0}));
+  EXPECT_NEAR(h.phase_mpjpe[4], h.mpjpe_held, 1e-9);
+  EXPECT_NEAR(h.phase_mpjpe[3], (std::sqrt(25.0) + std::sqrt(26.0) + std::sqrt(41.0)) / 3, 1e-3);
+  EXPECT_TRUE(std::isnan(h.phase_mpjpe[0]));
+  EXPECT_TRUE(m.phase_frames.empty());
   // Shapes are checked.
   HandMotion short_pred = pred;
   short_pred.joints.conservativeResize(4, 63);
   EXPECT_THROW(measure_sequence(short_pred, truth, hand_box_faces(), object, motion, o), Error);
 }
 
+TEST(EvalSummary, PhaseBinsFromTheGraspFrame) {
+  // Bins of 10 frames from the grasp frame; the first and last open-ended.
+  EXPECT_EQ(phase_bin_of(-1000), 0);
+  EXPECT_EQ(phase_bin_of(-31), 0);
+  EXPECT_EQ(phase_bin_of(-30), 1);
+  EXPECT_EQ(phase_bin_of(-11), 2);
+  EXPECT_EQ(phase_bin_of(-10), 3);
+  EXPECT_EQ(phase_bin_of(-1), 3);
+  EXPECT_EQ(phase_bin_of(0), 4);
+  EXPECT_EQ(phase_bin_of(9), 4);
+  EXPECT_EQ(phase_bin_of(10), 5);
+  EXPECT_EQ(phase_bin_of(29), 6);
+  EXPECT_EQ(phase_bin_of(30), 7);
+  EXPECT_EQ(phase_bin_of(1000), 7);
+  for (int k = 1; k < kPhaseBins; ++k) EXPECT_EQ(phase_bin_of(phase_bin_start(k)), k);
+}
+
 TEST(EvalSummary, FrameWeightedMeans) {
+  const double nan_ = std::numeric_limits<double>::quiet_NaN();
   SequenceMetrics a, b, c;
   a.frames = 10, a.jitter_frames = 8, a.mesh_frames = 5, a.contact_frames = 4;
   a.mpjpe = 1, a.jitter = 2, a.penetration_depth = 3, a.intersection_volume = 1, a.contact_iou = 50,
@@ -220,7 +246,16 @@ TEST(EvalSummary, FrameWeightedMeans) {
   c.contact_iou = 100, c.contact_ratio = 60;
   a.held_frames = 4, a.mpjpe_held = 0.5;  // c has none: it does not count
   b.held_frames = 12, b.mpjpe_held = 4.5;
+  // Phase bins: a and b have them (b's first bin empty), c not: pooled over a and b by frames.
+  a.phase_frames = {2, 8, 0, 0, 0, 0, 0, 0}, a.phase_mpjpe = {1, 3, nan_, nan_, nan_, nan_, nan_, nan_};
+  b.phase_frames = {0, 2, 0, 0, 0, 0, 0, 28}, b.phase_mpjpe = {nan_, 6, nan_, nan_, nan_, nan_, nan_, 5};
   const MetricSummary s = summarize({a, b, c}, "m", "mug");
+  EXPECT_EQ(s.phase_frames, (std::vector<int>{2, 10, 0, 0, 0, 0, 0, 28}));
+  EXPECT_NEAR(s.phase_mpjpe[0], 1, 1e-12);
+  EXPECT_NEAR(s.phase_mpjpe[1], (8 * 3 + 2 * 6) / 10.0, 1e-12);
+  EXPECT_TRUE(std::isnan(s.phase_mpjpe[2]));
+  EXPECT_NEAR(s.phase_mpjpe[7], 5, 1e-12);
+  EXPECT_TRUE(summarize({c}, "m").phase_frames.empty());
   EXPECT_EQ(s.held_frames, 16);
   EXPECT_NEAR(s.mpjpe_held, (4 * 0.5 + 12 * 4.5) / 16, 1e-12);
   EXPECT_EQ(s.method, "m");

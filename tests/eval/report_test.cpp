@@ -26,6 +26,11 @@ SequenceMetrics row(const std::string& method, const std::string& seq, const std
   r.mpjpe = mpjpe, r.penetration_depth = mpjpe / 3, r.intersection_volume = mpjpe / 7;
   r.contact_iou = ciou, r.jitter = 0.123456789, r.contact_ratio = 50;
   r.held_frames = 6, r.mpjpe_held = mpjpe - 1;  // the last 6 frames, 1 mm better
+  // 6 frames in the reach's last bin, 6 in the first held one (the held MPJPE).
+  r.phase_frames.assign(kPhaseBins, 0);
+  r.phase_mpjpe.assign(kPhaseBins, std::numeric_limits<double>::quiet_NaN());
+  r.phase_frames[3] = r.phase_frames[4] = 6;
+  r.phase_mpjpe[3] = mpjpe + 1, r.phase_mpjpe[4] = mpjpe - 1;
   // Joint k errs (k + 1) / 11 × MPJPE: their mean is the MPJPE.
   for (int k = 0; k < 21; ++k) r.joint_error.push_back(mpjpe * (k + 1) / 11.0);
   return r;
@@ -84,6 +89,10 @@ TEST(EvalReport, JsonRoundTripKeepsEveryNumber) {
     EXPECT_EQ(back.rows[i].joint_error, r.rows[i].joint_error);
     EXPECT_EQ(back.rows[i].held_frames, 6);
     expect_same(back.rows[i].mpjpe_held, r.rows[i].mpjpe_held);
+    EXPECT_EQ(back.rows[i].phase_frames, r.rows[i].phase_frames);
+    ASSERT_EQ(back.rows[i].phase_mpjpe.size(), size_t(kPhaseBins));
+    for (int k = 0; k < kPhaseBins; ++k)
+      expect_same(back.rows[i].phase_mpjpe[k], r.rows[i].phase_mpjpe[k]);
   }
   ASSERT_EQ(back.overall.size(), r.overall.size());
   for (size_t i = 0; i < r.overall.size(); ++i) {
@@ -92,6 +101,10 @@ TEST(EvalReport, JsonRoundTripKeepsEveryNumber) {
     expect_same(back.overall[i].intersection_volume, r.overall[i].intersection_volume);
     EXPECT_EQ(back.overall[i].held_frames, 12);
     EXPECT_NEAR(back.overall[i].mpjpe_held, r.overall[i].mpjpe - 1, 1e-12);
+    ASSERT_EQ(back.overall[i].phase_frames.size(), size_t(kPhaseBins));
+    EXPECT_EQ(back.overall[i].phase_frames[3], 12);
+    EXPECT_NEAR(back.overall[i].phase_mpjpe[3], r.overall[i].mpjpe + 1, 1e-12);
+    EXPECT_TRUE(std::isnan(back.overall[i].phase_mpjpe[0]));
     ASSERT_EQ(back.overall[i].joint_error.size(), 21u);
     for (int k = 0; k < 21; ++k)
       EXPECT_NEAR(back.overall[i].joint_error[k], r.overall[i].mpjpe * (k + 1) / 11.0, 1e-9);
@@ -116,6 +129,8 @@ TEST(EvalReport, ReportsWithoutPerJointErrorsStillRead) {
       s.erase("joint_error_mm");
       s.erase("held_frames");  // and before the held-frame MPJPE
       s.erase("mpjpe_held_mm");
+      s.erase("phase_frames");  // and before the phase bins
+      s.erase("phase_mpjpe_mm");
     }
   EvalReport old = parse_report_json(j.dump());
   EXPECT_TRUE(old.rows.front().joint_error.empty());
@@ -125,6 +140,8 @@ TEST(EvalReport, ReportsWithoutPerJointErrorsStillRead) {
   EXPECT_TRUE(std::isnan(old.overall.front().mpjpe_held));
   EXPECT_TRUE(old.overall.front().joint_error.empty());
   EXPECT_EQ(report_markdown(old).find("## Per joint"), std::string::npos);
+  EXPECT_TRUE(old.overall.front().phase_frames.empty());
+  EXPECT_EQ(report_markdown(old).find("## By time from the grasp frame"), std::string::npos);
   j["sequences"][0]["joint_error_mm"] = "many";
   EXPECT_THROW(parse_report_json(j.dump()), Error);
 }
@@ -164,6 +181,18 @@ TEST(EvalReport, CsvAndMarkdown) {
       << md;
   // Held frames: gears 2.75 mm against 7.75 mm, a figure beside the checks rather than one.
   EXPECT_NE(md.find("| (not a check) MPJPE held gears / JointInitNet alone | 0.355 | – |"),
+            std::string::npos)
+      << md;
+  // By phase: gears 4.75 mm before the grasp frame and 2.75 mm after, JointInitNet alone
+  // 9.75 and 7.75 mm; the other bins have no frames.
+  EXPECT_NE(md.find("| method | < -30 | -30…-20 | -20…-10 | -10…0 | 0…10 | 10…20 | 20…30 | ≥ 30 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| gears | – | – | – | 4.75 | 2.75 | – | – | – |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| *gears / JointInitNet alone* | *–* | *–* | *–* | *0.487* | *0.355* |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| *frames* | *0* | *0* | *0* | *12* | *12* | *0* | *0* | *0* |"),
             std::string::npos)
       << md;
   // Per joint: the thumb tip (joint 16) errs 17/11 of 3.75 (gears) and 8.75 mm (init).

@@ -60,6 +60,15 @@ class EvalObject {
   std::unique_ptr<ObjectSurface> m_surface;
 };
 
+/// MPJPE by time from the clip's grasp frame (not in the paper): bin k holds the frames t whose
+/// offset t − grasp_frame lies in [phase_bin_start(k), phase_bin_start(k) + kPhaseBinFrames),
+/// except that the first bin also holds every earlier frame and the last every later one:
+/// before −30, −30…−20, …, 20…30, from 30 on. The reach is the bins before 0.
+inline constexpr int kPhaseBinFrames = 10, kPhaseBinsBefore = 4, kPhaseBins = 8;
+inline int phase_bin_start(int k) { return kPhaseBinFrames * (k - kPhaseBinsBefore); }
+/// The bin of a frame `offset` frames after the grasp frame (negative: before it).
+int phase_bin_of(int offset);
+
 /// The metrics of one method on one sequence, in the report's units.
 struct SequenceMetrics {
   std::string method;
@@ -74,6 +83,10 @@ struct SequenceMetrics {
   /// the reach's random start (paper §3.5) no longer shows; 0 when the clip has none.
   int held_frames = 0;
   double mpjpe_held = std::numeric_limits<double>::quiet_NaN();  ///< mm over the held frames
+  /// Frames and MPJPE (mm; NaN without frames) of each phase bin (kPhaseBins); both empty when
+  /// the clip has no grasp frame or the row was written before they existed.
+  std::vector<int> phase_frames;
+  std::vector<double> phase_mpjpe;
   std::vector<double> joint_error;  ///< mm per joint (DESIGN §3 order), mean over frames
   double penetration_depth = 0;     ///< mm, per-frame maximum depth, mean over mesh frames
   double intersection_volume = 0;   ///< cm³, mean over mesh frames
@@ -88,7 +101,8 @@ struct SequenceMetrics {
 /// depth (largest depth of a vertex inside), the intersection volume (voxels inside both
 /// closed meshes), the contact maps (object samples within contact_threshold of a hand vertex)
 /// of prediction and truth, and whether the hand touches (a vertex within the threshold or
-/// inside). `grasp_frame` ≥ 0: MPJPE also over the frames from it on (mpjpe_held). method/
+/// inside). `grasp_frame` ≥ 0: MPJPE also over the frames from it on (mpjpe_held) and by
+/// phase bin (phase_frames, phase_mpjpe). method/
 /// sequence/object are left empty. Throws gears::Error on mismatched shapes.
 SequenceMetrics measure_sequence(const HandMotion& pred, const HandMotion& truth,
                                  const Faces& hand_faces, const EvalObject& object,
@@ -108,6 +122,10 @@ struct MetricSummary {
          jitter = 0, contact_ratio = 0;
   /// mm per joint, weighted by frames like MPJPE; empty when a row has none (an old report).
   std::vector<double> joint_error;
+  /// The phase bins pooled over the rows that have them (weighted by their frames); empty when
+  /// none has.
+  std::vector<int> phase_frames;
+  std::vector<double> phase_mpjpe;
 };
 
 /// The summary of `rows` (any mix of sequences; method and object are taken from the
