@@ -6,8 +6,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <numeric>
 #include <fstream>
+#include <numeric>
 #include <stdexcept>
 
 #include "data/sequence_test_util.hpp"

@@ -247,8 +247,10 @@ TEST(EvalSummary, FrameWeightedMeans) {
   a.held_frames = 4, a.mpjpe_held = 0.5;  // c has none: it does not count
   b.held_frames = 12, b.mpjpe_held = 4.5;
   // Phase bins: a and b have them (b's first bin empty), c not: pooled over a and b by frames.
-  a.phase_frames = {2, 8, 0, 0, 0, 0, 0, 0}, a.phase_mpjpe = {1, 3, nan_, nan_, nan_, nan_, nan_, nan_};
-  b.phase_frames = {0, 2, 0, 0, 0, 0, 0, 28}, b.phase_mpjpe = {nan_, 6, nan_, nan_, nan_, nan_, nan_, 5};
+  a.phase_frames = {2, 8, 0, 0, 0, 0, 0, 0},
+  a.phase_mpjpe = {1, 3, nan_, nan_, nan_, nan_, nan_, nan_};
+  b.phase_frames = {0, 2, 0, 0, 0, 0, 0, 28},
+  b.phase_mpjpe = {nan_, 6, nan_, nan_, nan_, nan_, nan_, 5};
   const MetricSummary s = summarize({a, b, c}, "m", "mug");
   EXPECT_EQ(s.phase_frames, (std::vector<int>{2, 10, 0, 0, 0, 0, 0, 28}));
   EXPECT_NEAR(s.phase_mpjpe[0], 1, 1e-12);

@@ -65,7 +65,9 @@ class EvalObject {
 /// except that the first bin also holds every earlier frame and the last every later one:
 /// before −30, −30…−20, …, 20…30, from 30 on. The reach is the bins before 0.
 inline constexpr int kPhaseBinFrames = 10, kPhaseBinsBefore = 4, kPhaseBins = 8;
-inline int phase_bin_start(int k) { return kPhaseBinFrames * (k - kPhaseBinsBefore); }
+inline int phase_bin_start(int k) {
+  return kPhaseBinFrames * (k - kPhaseBinsBefore);
+}
 /// The bin of a frame `offset` frames after the grasp frame (negative: before it).
 int phase_bin_of(int offset);
 
