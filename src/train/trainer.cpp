@@ -376,10 +376,14 @@ std::vector<EpochRecord> Trainer::run() {
                " % local sensing)");
       nlohmann::json meta = {{"epoch", epoch},
                              {"step", m_step},
-                             {"val_mpjpe_mm", 1e3 * rec.val_mpjpe},
-                             {"val_init_mpjpe_mm", 1e3 * rec.val_init_mpjpe},
+                             {"train_mpjpe_mm", 1e3 * rec.train_mpjpe},
+                             {"train_init_mpjpe_mm", 1e3 * rec.train_init_mpjpe},
                              {"dataset", m_options.dataset_summary},
                              {"heldout_init", m_options.heldout_init}};
+      if (v.windows > 0) {  // without validation clips there is no validation error to record
+        meta["val_mpjpe_mm"] = 1e3 * rec.val_mpjpe;
+        meta["val_init_mpjpe_mm"] = 1e3 * rec.val_init_mpjpe;
+      }
       if (!m_options.init_from.empty()) meta["init_from"] = m_options.init_from;
       if (m_options.freeze_init) meta["freeze_init"] = true;
       save_checkpoint((dir / "last.ckpt").string(), m_model, m_config, meta);

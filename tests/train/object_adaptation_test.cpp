@@ -76,6 +76,9 @@ TEST(ObjectAdaptation, FineTunesTheDisplacementStageOnTheObjectsOwnClips) {
   EXPECT_EQ(meta["grasps"], 4);
   EXPECT_EQ(meta["base_model"], o.model);
   EXPECT_EQ(adapted.meta["freeze_init"], true);
+  // No validation clips: the meta has the training error and no validation error.
+  EXPECT_NEAR(adapted.meta["train_mpjpe_mm"].get<double>(), 1e3 * r.last_epoch_mpjpe, 1e-6);
+  EXPECT_FALSE(adapted.meta.contains("val_mpjpe_mm"));
 
   // The mesh it was adapted to, and another: only the other one is reported, and named.
   const TriangleMesh same = TriangleMesh::load(o.mesh);

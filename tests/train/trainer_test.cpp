@@ -28,6 +28,10 @@ TEST(Trainer, OverfitsATinyProblem) {
   EXPECT_LT(log.back().val_mpjpe, log.front().val_mpjpe);
   for (const char* f : {"last.ckpt", "best.ckpt", "log.csv", "loss.svg", "state.pt"})
     EXPECT_TRUE(fs::exists(fs::path(o.run_dir) / f)) << f;
+  // The last checkpoint's meta records the last epoch's errors (mm).
+  const nlohmann::json meta = load_checkpoint(o.run_dir + "/last.ckpt").meta;
+  EXPECT_NEAR(meta["train_mpjpe_mm"].get<double>(), 1e3 * last, 1e-6);
+  EXPECT_NEAR(meta["val_mpjpe_mm"].get<double>(), 1e3 * log.back().val_mpjpe, 1e-6);
   fs::remove_all(o.run_dir);
 }
 
