@@ -13,7 +13,9 @@ namespace gears {
 
 namespace {
 
-constexpr const char* kFormat = "gears-eval-journal-1";
+/// 2: rows carry the phase bins (a journal of rows without them is not taken: they would
+/// leave the summaries' phase bins short of those clips).
+constexpr const char* kFormat = "gears-eval-journal-2";
 
 std::string header_line(const std::string& identity) {
   return nlohmann::json{{"format", kFormat}, {"run", identity}}.dump();
