@@ -17,14 +17,14 @@ namespace {
 struct AdaptArgs {
   ObjectAdaptationOptions opt;
   std::string unit = "m";
-  bool no_left = false;
+  bool left = false;
 };
 
 void run(AdaptArgs& a) {
   ObjectAdaptationOptions& o = a.opt;
   if (o.model.empty()) o.model = shipped_model("adapt");
   o.data.unit = parse_length_unit(a.unit);
-  o.data.left_hands = !a.no_left;
+  o.data.left_hands = a.left;
   o.progress = !quiet();
   const ObjectAdaptationResult r = adapt_to_object(o);
   char line[256];
@@ -56,7 +56,9 @@ void add_adapt_command(CLI::App& app) {
   cmd->add_option("--grasps", o.grasps, "static grasps to synthesise")->capture_default_str();
   cmd->add_option("--sequences-per-grasp", o.data.sequences_per_grasp, "reaches per grasp")
       ->capture_default_str();
-  cmd->add_flag("--no-left", a.no_left, "no mirrored left-hand clips");
+  cmd->add_flag("--left,!--no-left", a.left,
+                "also each clip mirrored as a left hand (off by default: training mirrors a "
+                "left clip back to its right clip, so it adds time and no grasp)");
   cmd->add_option("--epochs", o.epochs, "fine-tuning epochs (one cosine cycle)")
       ->capture_default_str();
   cmd->add_option("--lr", o.lr, "learning rate at the start")->capture_default_str();

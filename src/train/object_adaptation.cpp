@@ -19,7 +19,8 @@ namespace gears {
 
 MakeDataOptions ObjectAdaptationOptions::default_data() {
   MakeDataOptions d;
-  d.sequences_per_grasp = 2;
+  d.sequences_per_grasp = 1;
+  d.left_hands = false;  // a left clip is its right clip mirrored, and training mirrors it back
   d.seed = 2;
   return d;
 }

@@ -45,6 +45,8 @@ ObjectAdaptationOptions tiny_adaptation(const fs::path& dir) {
   o.data.sequence.approach_frames = 8;
   o.data.sequence.carry_frames = 4;
   o.data.grasp_source = test::grasps_touching_the_top;
+  o.data.sequences_per_grasp = 2;
+  o.data.left_hands = true;
   return o;
 }
 
@@ -56,7 +58,7 @@ TEST(ObjectAdaptation, FineTunesTheDisplacementStageOnTheObjectsOwnClips) {
   const ObjectAdaptationResult r = adapt_to_object(o);
   EXPECT_EQ(r.object, "box");
   EXPECT_EQ(r.grasps, 4);
-  EXPECT_EQ(r.clips, 4 * 2 * 2);  // two reaches per grasp, each also as a left hand
+  EXPECT_EQ(r.clips, 4 * 2 * 2);  // two reaches per grasp, each also as a left hand (set below)
   EXPECT_LT(r.last_epoch_mpjpe, r.first_epoch_mpjpe);
   EXPECT_GT(r.init_mpjpe, 0);
 

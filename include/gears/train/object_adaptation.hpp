@@ -22,13 +22,16 @@ struct ObjectAdaptationOptions {
   /// Work folder: the object's copy, the clips (`data/`) and the training run (`run/`), kept so
   /// that a killed adaptation resumes where it stopped. Empty: `output` + ".work".
   std::string work_dir;
-  int grasps = 40;  ///< static grasps synthesised (each gives data.sequences_per_grasp clips)
-  int epochs = 6;   ///< one cosine cycle
+  /// Static grasps synthesised (each gives data.sequences_per_grasp clips). The default is the
+  /// best recipe measured (docs/CONFIG.md, "Adapting to an object": 240 grasps, one right-hand
+  /// reach each, 8 epochs; 120 grasps and 6 epochs gained less, 40 grasps made two scans worse).
+  int grasps = 240;
+  int epochs = 8;  ///< one cosine cycle
   double lr = 1.5e-4, lr_min = 1e-5;
   int threads = 0;  ///< torch threads (0: all cores)
   /// make-data's settings for the clips (hand, sequence options, grasp options, seed...);
   /// output, objects_dir, grasps_per_object and resume are set by adapt_to_object. The
-  /// default makes two reaches per grasp, each also as a left hand.
+  /// default makes one reach per grasp, right hands only.
   MakeDataOptions data = default_data();
   bool progress = true;
 
