@@ -27,7 +27,7 @@ struct EvalArgs {
   std::string model, data, split = "test", out, hand, device, retrieval_data, adapted;
   std::string command_line;  ///< every option's value (the journal's key)
   bool baselines = false, no_retrieval = false, no_truth = false, no_progress = false,
-       unknown_shape = false, fit_wrist_orientation = false;
+       unknown_shape = false, fit_wrist_orientation = false, hold_grasp = false;
   std::vector<std::string> ablations;
   int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1, iterative = 0;
   double voxel_pitch = 0.005;
@@ -78,6 +78,7 @@ void run(const EvalArgs& a) {
   so.fitting.hold_wrist_orientation = !a.fit_wrist_orientation;
   so.fitting.w_penetration = a.penetration_weight;
   so.fitting.penetration_vertices = a.penetration_vertices;
+  so.hold_grasp = a.hold_grasp;
   // Synthesis with the checkpoint `pick` gives for the clip's object.
   auto synth_by = [&hand, so](std::function<Checkpoint&(const EvalObject&)> pick) {
     return [pick, &hand, so](const Sequence& task, const EvalObject& object) {
@@ -96,10 +97,11 @@ void run(const EvalArgs& a) {
   const std::string model_file = checkpoint_path(a.model.empty() ? shipped_model("eval") : a.model);
   models.push_back(std::make_unique<Checkpoint>(load_checkpoint(model_file, device)));
   std::vector<MethodGroup> groups;
-  groups.push_back(model_methods(
-      synth_with(models.back().get()), hand, "gears",
-      "full model (" + fs::path(model_file).filename().string() + "): synthesis with hand fitting",
-      mo));
+  groups.push_back(model_methods(synth_with(models.back().get()), hand, "gears",
+                                 "full model (" + fs::path(model_file).filename().string() +
+                                     "): synthesis with hand fitting" +
+                                     (a.hold_grasp ? ", the grasp held (--hold-grasp)" : ""),
+                                 mo));
   std::unique_ptr<NearestNeighbourRetrieval> retrieval;
   std::optional<Dataset> retrieval_dataset;
   if (a.baselines) {
@@ -254,6 +256,9 @@ void add_eval_command(CLI::App& app) {
                 "finds the shape (default: the shape is known, as the paper's target MANO hand)");
   add_penetration_options(cmd, a.penetration_weight, a.penetration_vertices,
                           "the fits of the full model and JointInitNet alone");
+  cmd->add_flag("--hold-grasp", a.hold_grasp,
+                "The full model and JointInitNet alone hold the grasp while the object keeps its "
+                "pose in the wrist frame (synthesize --hold-grasp; not in the paper)");
   cmd->add_flag("--no-progress", a.no_progress, "No progress bars");
   cmd->callback([cmd] {
     // The journal's key: every option's value, as a config file would hold them.

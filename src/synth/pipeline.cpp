@@ -179,6 +179,46 @@ int relax_out_of_reach(const Scene& scene, const Trajectory& wrist, const Trajec
   return replaced;
 }
 
+bool GraspHold::held_with_previous(const Trajectory& wrist, const Trajectory& object, int t) const {
+  if (t == 0) return false;
+  const RigidTransform now = wrist.poses[t].inverse() * object.poses[t];
+  const RigidTransform before = wrist.poses[t - 1].inverse() * object.poses[t - 1];
+  return (now.t - before.t).norm() <= kHoldTranslation &&
+         geodesic_distance(now.R, before.R) <= kHoldRotation;
+}
+
+void GraspHold::apply(const Trajectory& wrist, const Trajectory& object, int first_frame,
+                      MatrixXfR& refined, MatrixXfR& initial) {
+  // Joints of row r in the wrist frame and back.
+  auto to_wrist = [](const RigidTransform& w, const MatrixXfR& m, Eigen::Index r) {
+    Eigen::Matrix<double, 1, 63> local;
+    for (int k = 0; k < 21; ++k)
+      local.segment<3>(3 * k) =
+          w.inverse().apply(Vec3d(m.block<1, 3>(r, 3 * k).transpose().cast<double>())).transpose();
+    return local;
+  };
+  auto to_world = [](const RigidTransform& w, const Eigen::Matrix<double, 1, 63>& local,
+                     MatrixXfR& m, Eigen::Index r) {
+    for (int k = 0; k < 21; ++k)
+      m.block<1, 3>(r, 3 * k) =
+          w.apply(Vec3d(local.segment<3>(3 * k).transpose())).cast<float>().transpose();
+  };
+  for (Eigen::Index r = 0; r < refined.rows(); ++r) {
+    const int t = first_frame + static_cast<int>(r);
+    if (!held_with_previous(wrist, object, t)) {
+      m_run = 0;
+      continue;
+    }
+    if (m_run == 0) m_refined_sum.setZero(), m_initial_sum.setZero();
+    ++m_run;
+    const RigidTransform& w = wrist.poses[t];
+    m_refined_sum += to_wrist(w, refined, r);
+    m_initial_sum += to_wrist(w, initial, r);
+    to_world(w, m_refined_sum / m_run, refined, r);
+    to_world(w, m_initial_sum / m_run, initial, r);
+  }
+}
+
 Eigen::VectorXf fit_and_finish(const Scene& scene, const Trajectory& wrist,
                                const Trajectory& object, int first_frame,
                                const SynthesisOptions& options, const FitOptions& fitting,

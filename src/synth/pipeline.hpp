@@ -76,6 +76,27 @@ void add_windows(const std::vector<int>& starts, const WindowJoints& joints, int
 int relax_out_of_reach(const Scene& scene, const Trajectory& wrist, const Trajectory& object,
                        int first_frame, double reach, MatrixXfR& joints);
 
+/// How far the object's pose in the wrist frame may move between two frames of one held run
+/// (SynthesisOptions::hold_grasp): 0.5 mm and 0.5°.
+constexpr double kHoldTranslation = 0.5e-3, kHoldRotation = 0.5 * M_PI / 180;
+
+/// SynthesisOptions::hold_grasp over frames that come in order, in one call or several (the
+/// streaming chunks): a run is the frames from one whose object pose in the wrist frame equals
+/// the previous frame's (within the tolerances) up to the last that still does; in a run, each
+/// frame's joints in its wrist frame become the mean of the run's network joints so far.
+class GraspHold {
+ public:
+  /// Rows of `refined` and `initial` are frames first_frame, first_frame + 1, … of the
+  /// trajectories; calls must continue where the previous one stopped.
+  void apply(const Trajectory& wrist, const Trajectory& object, int first_frame, MatrixXfR& refined,
+             MatrixXfR& initial);
+
+ private:
+  bool held_with_previous(const Trajectory& wrist, const Trajectory& object, int t) const;
+  int m_run = 0;  ///< frames of the current run so far (0: none)
+  Eigen::Matrix<double, 1, 63> m_refined_sum, m_initial_sum;  ///< their joints, wrist frame
+};
+
 /// Fits the hand to out.joints (when options.fit), puts the fitted wrist on the input wrist,
 /// adds vertices when asked, and converts back to a left hand for a left task. `out` holds
 /// the frames first_frame… of `wrist` and `object` (scene frame) with joints and joints_init

@@ -27,7 +27,8 @@ struct StreamingSynthesizer::Impl {
   int next_window = 0;         // start of the next window to run = next_window · S
   int emitted = 0;
   bool finished = false;
-  Eigen::VectorXf betas;  // of the first fitted chunk
+  Eigen::VectorXf betas;         // of the first fitted chunk
+  synth_detail::GraspHold hold;  // options.hold_grasp's run, across chunks
   SynthesisTimings times;
 
   Impl(const TriangleMesh& mesh, Checkpoint& c, const HandModel& hand, const std::string& s,
@@ -79,6 +80,7 @@ struct StreamingSynthesizer::Impl {
     if (n == 0) return out;
     for (MatrixXfR* joints : {&out.joints, &out.joints_init})
       synth_detail::relax_out_of_reach(scene, wrist, object, emitted, options.reach, *joints);
+    if (options.hold_grasp) hold.apply(wrist, object, emitted, out.joints, out.joints_init);
     // A known shape is held; else the first chunk's fitted shape is kept for the rest.
     const FitOptions fitting =
         with_known_shape(options.fitting, scene.betas.size() ? scene.betas : betas);

@@ -118,6 +118,7 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   const int out_of_reach =
       synth_detail::relax_out_of_reach(scene, wrist, object, 0, options.reach, refined);
   synth_detail::relax_out_of_reach(scene, wrist, object, 0, options.reach, initial);
+  if (options.hold_grasp) synth_detail::GraspHold().apply(wrist, object, 0, refined, initial);
   if (out_of_reach == T) {
     log_warn("synthesize: the wrist is never within " + std::to_string(options.reach) +
              " m of the object; the hand stays relaxed");

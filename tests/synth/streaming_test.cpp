@@ -14,10 +14,7 @@ using namespace gears;
 
 namespace {
 
-RigidTransform pose_at(const Points& pos, const Points& aa, int t) {
-  return RigidTransform::from_axis_angle(aa.row(t).transpose().cast<double>(),
-                                         pos.row(t).transpose().cast<double>());
-}
+using test::pose_at;
 
 /// Streams `task` frame by frame; checks the latency bound on the way.
 Sequence stream(const Sequence& task, const TriangleMesh& mesh, Checkpoint& ck,
@@ -74,6 +71,25 @@ TEST(Streaming, EqualsOfflineSynthesisFrameByFrame) {
           << side << " T=" << T;
     }
   }
+}
+
+TEST(Streaming, HoldingTheGraspEqualsOfflineSynthesis) {
+  // SynthesisOptions::hold_grasp's run goes on across the streamed chunks.
+  Checkpoint ck = test::tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  SynthesisOptions o;
+  o.fit = false;
+  o.hold_grasp = true;
+  const Sequence task = test::carry_task(64, 20);
+  const Sequence offline = synthesize(task, icosphere(0.04f, 3), ck, hand, o);
+  const Sequence streamed = stream(task, icosphere(0.04f, 3), ck, hand, o);
+  EXPECT_LT((streamed.joints - offline.joints).cwiseAbs().maxCoeff(), 1e-5f);
+  EXPECT_LT((streamed.joints_init - offline.joints_init).cwiseAbs().maxCoeff(), 1e-5f);
+  o.hold_grasp = false;  // and it did something
+  EXPECT_GT((synthesize(task, icosphere(0.04f, 3), ck, hand, o).joints - offline.joints)
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-4f);
 }
 
 TEST(Streaming, FitsEachChunkAndKeepsTheWristOnItsInput) {

@@ -237,6 +237,41 @@ TEST(Synthesize, OutOfReachKeepsTheRelaxedHand) {
   EXPECT_LT((out.joints_init - out.joints).cwiseAbs().maxCoeff(), 1e-6f);
 }
 
+TEST(Synthesize, HoldingTheGraspAveragesTheHeldRunInTheWristFrame) {
+  // A reach, then a carry from frame 20 on: the object's pose in the wrist frame is held from
+  // frame 19, so frames 20… are one run. With hold_grasp, frame t of the run is, in its wrist
+  // frame, the mean of the network's joints of frames 20…t; the reach is untouched.
+  Checkpoint ck = test::tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  const TriangleMesh sphere = icosphere(0.04f, 3);
+  const Sequence task = test::carry_task(40, 20);
+  SynthesisOptions o;
+  o.fit = false;
+  const Sequence free = synthesize(task, sphere, ck, hand, o);
+  o.hold_grasp = true;
+  const Sequence held = synthesize(task, sphere, ck, hand, o);
+  for (const auto member : {&Sequence::joints, &Sequence::joints_init}) {
+    EXPECT_LT(((free.*member).topRows(20) - (held.*member).topRows(20)).cwiseAbs().maxCoeff(),
+              1e-6f);
+    for (int k : {0, 8, 20}) {
+      Vec3d sum = Vec3d::Zero();
+      for (int t = 20; t < 40; ++t) {
+        sum += test::in_wrist_frame(task, free.*member, t, k);
+        EXPECT_LT((test::in_wrist_frame(task, held.*member, t, k) - sum / (t - 19)).norm(), 1e-5)
+            << "frame " << t << ", joint " << k;
+      }
+    }
+  }
+  // The carry's fingers wander less in the wrist frame: the last frame is nearer the run's
+  // first than without the hold (the running mean moves by at most 1 / n of a step).
+  auto drift = [&](const Sequence& s) {
+    return (test::in_wrist_frame(task, s.joints, 39, 20) -
+            test::in_wrist_frame(task, s.joints, 20, 20))
+        .norm();
+  };
+  EXPECT_LT(drift(held), drift(free));
+}
+
 TEST(Synthesize, BadInputIsAClearError) {
   Checkpoint ck = test::tiny_model();
   const HandModel hand = load_hand_or_default("", "right");

@@ -36,6 +36,12 @@ struct SynthesisOptions {
   /// Beyond this distance (m) from the object surface a frame counts as out of reach: the
   /// hand takes its relaxed pose there instead of the network's guess.
   double reach = 0.25;
+  /// Hold the grasp (not in the paper; off by default, as in every report before session 21):
+  /// while the object keeps its pose in the wrist frame from frame to frame (within
+  /// kHoldTolerance: a hand holding or carrying it), each frame's joints in the wrist frame
+  /// (refined and initial alike) become the mean of that run's frames so far, so the fingers do
+  /// not wander on a grasp whose inputs do not change. Causal, so streaming gives the same.
+  bool hold_grasp = false;
   /// Log (info) how many frames were out of reach; eval, which synthesizes thousands of clips
   /// beside a progress bar, turns it off.
   bool log_reach = true;
