@@ -376,6 +376,12 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
     posed_object.emplace(opt.object);
   }
 
+  // [T, 3, 3] wrist rotations R_t: a row vector x R_t is R_tᵀ x, the wrist frame's coordinates.
+  const torch::Tensor wrist_rotations =
+      hold_orient && opt.accel_in_wrist_frame
+          ? batch_rodrigues(from_matrix(opt.fixed_orient)).detach()
+          : torch::Tensor();
+
   FitResult res;
   torch::Tensor fitted;
   auto loss_fn = [&]() {
@@ -409,8 +415,12 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
           loss + opt.w_smooth / T * (th.index({Slice(1)}) - th.index({Slice(0, -1)})).pow(2).sum();
     }
     if (T > 2) {
+      // Eq. 14 on the world joints, or on the fingers in the wrist frame (accel_in_wrist_frame).
+      const auto Ja = wrist_rotations.defined()
+                          ? torch::matmul(Jmm - Jmm.index({Slice(), Slice(0, 1)}), wrist_rotations)
+                          : Jmm;
       const auto acc =
-          Jmm.index({Slice(2)}) - 2.0 * Jmm.index({Slice(1, -1)}) + Jmm.index({Slice(0, -2)});
+          Ja.index({Slice(2)}) - 2.0 * Ja.index({Slice(1, -1)}) + Ja.index({Slice(0, -2)});
       loss = loss + opt.w_accel / T * torch::sqrt(acc.pow(2).sum(-1) + kAccelEps * kAccelEps).sum();
     }
     if (lo.defined())
