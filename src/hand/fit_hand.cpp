@@ -85,6 +85,36 @@ MatrixXfR smooth_joints(const MatrixXfR& joints, float sigma) {
   return out;
 }
 
+/// smooth_joints of the fingers in the wrist frame (R_tᵀ (J_t − J_t,0), `orient` the wrist's
+/// axis-angle per frame), put back on the unsmoothed wrist joint: smoothed in the world, a
+/// fast wrist would start the fit centimetres off, which the translation then has to catch up
+/// with while the fingers bend towards the targets.
+MatrixXfR smooth_joints_in_wrist_frame(const MatrixXfR& joints, const Points& orient, float sigma) {
+  const int T = static_cast<int>(joints.rows());
+  std::vector<Mat3d> R(T);
+  MatrixXfR local = joints;
+  for (int t = 0; t < T; ++t) {
+    R[t] = axis_angle_to_matrix(orient.row(t).transpose().cast<double>());
+    const Vec3d wrist = joints.block<1, 3>(t, 0).transpose().cast<double>();
+    for (int k = 1; k < kNumJoints; ++k)
+      local.block<1, 3>(t, 3 * k) =
+          (R[t].transpose() * (joints.block<1, 3>(t, 3 * k).transpose().cast<double>() - wrist))
+              .cast<float>()
+              .transpose();
+  }
+  MatrixXfR out = smooth_joints(local, sigma);
+  for (int t = 0; t < T; ++t) {
+    out.block<1, 3>(t, 0) = joints.block<1, 3>(t, 0);
+    const Vec3d wrist = out.block<1, 3>(t, 0).transpose().cast<double>();
+    for (int k = 1; k < kNumJoints; ++k)
+      out.block<1, 3>(t, 3 * k) =
+          (R[t] * out.block<1, 3>(t, 3 * k).transpose().cast<double>() + wrist)
+              .cast<float>()
+              .transpose();
+  }
+  return out;
+}
+
 /// Shape warm start: β whose rest bone lengths match the mean bone lengths of the sequence,
 /// by Gauss–Newton on the (affine-in-β) rest skeleton with a small ridge term.
 Eigen::VectorXf estimate_betas(const HandModel& model, const MatrixXfR& joints,
@@ -304,7 +334,10 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   // Warm start: analytic IK of every frame (throws naming a degenerate frame).
   for (int t = 0; t < T; ++t)
     GEARS_CHECK(joints.row(t).allFinite(), "fit_hand: frame ", t, " holds NaN or inf joints");
-  const MatrixXfR start = smooth_joints(joints, opt.warm_start_sigma);
+  const MatrixXfR start =
+      opt.temporal_in_wrist_frame && opt.fixed_orient.rows() == T
+          ? smooth_joints_in_wrist_frame(joints, opt.fixed_orient, opt.warm_start_sigma)
+          : smooth_joints(joints, opt.warm_start_sigma);
   if (opt.fit_betas) beta0 = estimate_betas(model, start, beta0);
   const Points rest = rest_skeleton(model, beta0);
   MatrixXfR theta0(T, 3 * kNumSkinJoints);
@@ -378,7 +411,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
 
   // [T, 3, 3] wrist rotations R_t: a row vector x R_t is R_tᵀ x, the wrist frame's coordinates.
   const torch::Tensor wrist_rotations =
-      hold_orient && opt.accel_in_wrist_frame
+      hold_orient && opt.temporal_in_wrist_frame
           ? batch_rodrigues(from_matrix(opt.fixed_orient)).detach()
           : torch::Tensor();
 
@@ -415,7 +448,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
           loss + opt.w_smooth / T * (th.index({Slice(1)}) - th.index({Slice(0, -1)})).pow(2).sum();
     }
     if (T > 2) {
-      // Eq. 14 on the world joints, or on the fingers in the wrist frame (accel_in_wrist_frame).
+      // Eq. 14 on the world joints, or on the fingers in the wrist frame (temporal_in_wrist_frame).
       const auto Ja = wrist_rotations.defined()
                           ? torch::matmul(Jmm - Jmm.index({Slice(), Slice(0, 1)}), wrist_rotations)
                           : Jmm;

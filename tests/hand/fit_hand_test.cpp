@@ -160,6 +160,41 @@ TEST(FitHand, HoldsAGivenOrientation) {
   EXPECT_THROW(fit_hand(m, noisy, with_fixed_orientation(known, orient.topRows(T - 1))), Error);
 }
 
+TEST(FitHand, AccelerationInTheWristFrameLeavesAHeldGraspAlone) {
+  // One finger pose carried by a wrist that swings fast (its orientation held, an input): the
+  // world-frame acceleration term (Eq. 14) can only lower the joints' world acceleration, which the
+  // wrist causes, by bending the fingers; measured in the wrist frame (and the warm start smoothed
+  // there) it sees no finger motion and the grasp fits as it is.
+  const HandModel m = test::make_test_hand();
+  const int T = 24;
+  HandPose p;
+  p.betas = Eigen::VectorXf::Zero(m.num_betas());
+  for (int j = 1; j < 16; ++j) p.theta.row(j) << 0.0f, 0.0f, 0.3f;
+  MatrixXfR joints(T, 63);
+  Points orient(T, 3);
+  for (int t = 0; t < T; ++t) {  // a quick lift and swing: 0.6 rad and 5 cm in 0.4 s, back
+    const float swing = std::sin(2.0f * static_cast<float>(M_PI) * t / 12.0f);
+    p.theta.row(0) << 0.3f + 0.6f * swing, 0.05f * t, 0.0f;
+    p.transl = Vec3(0.05f * swing, 0.002f * t * t, 0.0f);
+    const PosedHand h = pose_hand(m, p);
+    joints.row(t) = Eigen::Map<const Eigen::RowVectorXf>(h.joints.data(), 63);
+    orient.row(t) = p.theta.row(0);
+  }
+  FitOptions o = with_fixed_orientation(with_known_shape(FitOptions(), p.betas), orient);
+  const FitResult world = fit_hand(m, joints, o);  // the default weight
+  o.temporal_in_wrist_frame = true;
+  const FitResult wrist = fit_hand(m, joints, o);
+  EXPECT_LT(wrist.mpjpe, 0.5 * world.mpjpe)
+      << "world " << 1e3 * world.mpjpe << " mm, wrist " << 1e3 * wrist.mpjpe << " mm";
+  o.w_accel = 0.0f;  // measured in the wrist frame, the term costs the grasp nothing
+  const FitResult none = fit_hand(m, joints, o);
+  EXPECT_NEAR(wrist.mpjpe, none.mpjpe, 2e-4) << "world " << 1e3 * world.mpjpe;
+  auto finger_spread = [&](const FitResult& f) {  // how far the finger pose moves over frames
+    return (f.pose.rowwise() - f.pose.colwise().mean()).cwiseAbs().maxCoeff();
+  };
+  EXPECT_LT(finger_spread(wrist), finger_spread(world));
+}
+
 TEST(FitHand, OnWristPutsTheWristJointOnTheInput) {
   // The wrist is an input: the fitted hand is moved so its wrist joint lands exactly on the
   // given positions, and the shifted parameters still pose to the shifted joints.

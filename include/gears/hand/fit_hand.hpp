@@ -62,11 +62,13 @@ struct FitOptions {
   /// wrist_orient, an input of synthesis) instead of fitting it with θ as Eq. 13 does (not in
   /// the paper; docs/HAND.md). fit_hand does not read it.
   bool hold_wrist_orientation = true;
-  /// With fixed_orient: w4's joint acceleration measured in the wrist frame, relative to the
-  /// wrist joint (R_tᵀ (J_t − J_t,0)), i.e. the fingers' own motion, instead of in the world
-  /// (not in the paper, which fits the wrist too). With the wrist an input, its world motion
-  /// is given; penalising it there bends the fingers against a fast carry. Off: Eq. 14.
-  bool accel_in_wrist_frame = false;
+  /// With fixed_orient: the fit's two temporal operations on joints read the fingers in the
+  /// wrist frame, relative to the wrist joint (R_tᵀ (J_t − J_t,0)), i.e. their own motion,
+  /// instead of in the world (not in the paper, which fits the wrist too): w4's acceleration,
+  /// and the warm start's smoothing (warm_start_sigma; the wrist joint itself is smoothed in
+  /// the world). With the wrist an input, its world motion is given; in the world frame a fast
+  /// carry bends the fingers, through both. Off: Eq. 14 as written.
+  bool temporal_in_wrist_frame = false;
   /// #T by 3: the wrist joint held at these positions (the translation follows from the shape)
   /// instead of fitted. Empty: the translation is fitted. fit_hand_on_wrist sets it when the
   /// penetration term is on.
