@@ -28,7 +28,7 @@ struct EvalArgs {
   std::string command_line;  ///< every option's value (the journal's key)
   bool baselines = false, no_retrieval = false, no_truth = false, no_progress = false,
        unknown_shape = false, fit_wrist_orientation = false, hold_grasp = false,
-       temporal_in_wrist_frame = false;
+       fit_world_frame = false;
   std::vector<std::string> ablations;
   int max_sequences = -1, frame_step = 1, retrieval_step = 2, retrieval_max = -1, iterative = 0;
   double voxel_pitch = 0.005;
@@ -80,7 +80,7 @@ void run(const EvalArgs& a) {
   so.fitting.w_penetration = a.penetration_weight;
   so.fitting.penetration_vertices = a.penetration_vertices;
   so.hold_grasp = a.hold_grasp;
-  so.fitting.temporal_in_wrist_frame = a.temporal_in_wrist_frame;
+  so.fitting.temporal_in_wrist_frame = !a.fit_world_frame;
   // Synthesis with the checkpoint `pick` gives for the clip's object.
   auto synth_by = [&hand, so](std::function<Checkpoint&(const EvalObject&)> pick) {
     return [pick, &hand, so](const Sequence& task, const EvalObject& object) {
@@ -258,10 +258,10 @@ void add_eval_command(CLI::App& app) {
                 "finds the shape (default: the shape is known, as the paper's target MANO hand)");
   add_penetration_options(cmd, a.penetration_weight, a.penetration_vertices,
                           "the fits of the full model and JointInitNet alone");
-  cmd->add_flag("--fit-wrist-frame", a.temporal_in_wrist_frame,
-                "The fits of the full model and JointInitNet alone penalise the fingers' "
-                "acceleration in the wrist frame instead of the world's (synthesize "
-                "--fit-wrist-frame; not in the paper)");
+  cmd->add_flag("--fit-world-frame", a.fit_world_frame,
+                "The fits of the full model and JointInitNet alone smooth the joints in the "
+                "world as the paper's Eq. 14 (synthesize --fit-world-frame); by default the "
+                "fingers in the wrist frame");
   cmd->add_flag("--hold-grasp", a.hold_grasp,
                 "The full model and JointInitNet alone hold the grasp while the object keeps its "
                 "pose in the wrist frame (synthesize --hold-grasp; not in the paper)");

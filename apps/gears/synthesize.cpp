@@ -20,7 +20,7 @@ namespace {
 struct SynthesizeArgs {
   std::string task, out, model, mesh, unit, hand, device, glb;
   bool no_fit = false, verts = false, unknown_shape = false, fit_wrist_orientation = false,
-       hold_grasp = false, temporal_in_wrist_frame = false;
+       hold_grasp = false, fit_world_frame = false;
   int window = 0, overlap = -1;
   float penetration_weight = FitOptions().w_penetration;
   int penetration_vertices = FitOptions().penetration_vertices;
@@ -46,7 +46,7 @@ void run(const SynthesizeArgs& a) {
   o.progress = true;
   o.ignore_task_shape = a.unknown_shape;
   o.hold_grasp = a.hold_grasp;
-  o.fitting.temporal_in_wrist_frame = a.temporal_in_wrist_frame;
+  o.fitting.temporal_in_wrist_frame = !a.fit_world_frame;
   o.fitting.w_penetration = a.penetration_weight;
   o.fitting.penetration_vertices = a.penetration_vertices;
   if (!a.unknown_shape && task.hand_betas.size() && task.hand_betas.size() != hand.num_betas())
@@ -103,10 +103,10 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_flag("--fit-wrist-orientation", a.fit_wrist_orientation,
                 "Let fitting change the hand's global orientation as in the paper (Eq. 13); by "
                 "default it keeps the task's wrist_orient");
-  cmd->add_flag("--fit-wrist-frame", a.temporal_in_wrist_frame,
-                "Fitting penalises the fingers' acceleration in the wrist frame (their own "
-                "motion) instead of the joints' in the world, which the given wrist moves (not "
-                "in the paper's Eq. 14)");
+  cmd->add_flag("--fit-world-frame", a.fit_world_frame,
+                "Fitting smooths the joints (acceleration term, warm start) in the world, as "
+                "the paper's Eq. 14; by default it smooths the fingers in the wrist frame, "
+                "since the wrist's own motion is an input");
   cmd->add_flag("--hold-grasp", a.hold_grasp,
                 "While the object keeps its pose in the wrist frame (held or carried), hold the "
                 "grasp: each frame's joints become the mean of the hold so far, so the fingers do "

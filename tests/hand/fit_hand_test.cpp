@@ -181,9 +181,10 @@ TEST(FitHand, AccelerationInTheWristFrameLeavesAHeldGraspAlone) {
     orient.row(t) = p.theta.row(0);
   }
   FitOptions o = with_fixed_orientation(with_known_shape(FitOptions(), p.betas), orient);
-  const FitResult world = fit_hand(m, joints, o);  // the default weight
+  const FitResult wrist = fit_hand(m, joints, o);  // the default
+  o.temporal_in_wrist_frame = false;               // the paper's Eq. 14
+  const FitResult world = fit_hand(m, joints, o);
   o.temporal_in_wrist_frame = true;
-  const FitResult wrist = fit_hand(m, joints, o);
   EXPECT_LT(wrist.mpjpe, 0.5 * world.mpjpe)
       << "world " << 1e3 * world.mpjpe << " mm, wrist " << 1e3 * wrist.mpjpe << " mm";
   o.w_accel = 0.0f;  // measured in the wrist frame, the term costs the grasp nothing

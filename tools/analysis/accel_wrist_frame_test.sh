@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Experiment (session 21): hand fitting with its temporal terms in the wrist frame
-# (`--fit-wrist-frame`: Eq. 14's joint acceleration and the warm start's smoothing) against the
-# paper's world frame; a report that exists is kept (the second run of session 21 re-made only
+# Experiment (session 21): hand fitting with its temporal terms in the wrist frame (Eq. 14's
+# joint acceleration and the warm start's smoothing; the default since this experiment, which
+# ran it as `--fit-wrist-frame`) against the paper's world frame (`--fit-world-frame`); a report that exists is kept (the second run of session 21 re-made only
 # runs/s21-accel/wrist, after the warm start joined the acceleration), on the default
 # dataset's test split as remade in session 20: gears and JointInitNet alone, both fitted
 # alike; first MAX clips (all 302 with MAX=0), mesh metrics on every 5th frame. Two evals side
@@ -19,7 +19,7 @@ run() {
   OMP_NUM_THREADS=1 build/apps/gears/gears eval --data "$data" --split test --baselines \
     --no-retrieval --no-truth --frame-step 5 --no-progress "${limit[@]}" "$@"
 }
-[[ -f "$out/world/report.md" ]] || run -o "$out/world" > "$out.world.log" 2>&1 &
-[[ -f "$out/wrist/report.md" ]] || run --fit-wrist-frame -o "$out/wrist" > "$out.wrist.log" 2>&1 &
+[[ -f "$out/world/report.md" ]] || run --fit-world-frame -o "$out/world" > "$out.world.log" 2>&1 &
+[[ -f "$out/wrist/report.md" ]] || run -o "$out/wrist" > "$out.wrist.log" 2>&1 &
 wait
 grep -h "^| gears \|^| JointInitNet" "$out"/world/report.md "$out"/wrist/report.md | head -4
