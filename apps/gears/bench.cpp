@@ -90,8 +90,9 @@ SynthesisTimings run_streaming(const Sequence& task, const TriangleMesh& mesh, C
 
 const std::vector<std::pair<std::string, std::string>>& known_cases() {
   static const std::vector<std::pair<std::string, std::string>> cases{
-      {"synthesis", "the model, the paper's fit (baseline)"},
+      {"synthesis", "the model, the default fit (baseline)"},
       {"penetration", "the model, fitting with the penetration term (--penetration-weight 1)"},
+      {"world-fit", "the model, the fit smoothing in the world as Eq. 14 (--fit-world-frame)"},
       {"paper-size", "untrained networks at the paper's sizes, the paper's fit"},
       {"streaming", "the model, streamed frame by frame (StreamingSynthesizer)"}};
   return cases;
@@ -182,6 +183,7 @@ void run(const BenchArgs& a) {
     } else {
       SynthesisOptions o;
       if (r.name == "penetration") o.fitting.w_penetration = 1.0f;
+      if (r.name == "world-fit") o.fitting.temporal_in_wrist_frame = false;
       once = [&, o] { return run_synthesis(task, mesh, model, hand, o); };
     }
     for (int i = 0; i <= a.repeat; ++i) {
