@@ -334,10 +334,17 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   // Warm start: analytic IK of every frame (throws naming a degenerate frame).
   for (int t = 0; t < T; ++t)
     GEARS_CHECK(joints.row(t).allFinite(), "fit_hand: frame ", t, " holds NaN or inf joints");
+  const bool hold_orient = opt.fixed_orient.rows() > 0;
+  if (hold_orient) {
+    GEARS_CHECK(opt.fixed_orient.rows() == T, "fit_hand: ", opt.fixed_orient.rows(),
+                " fixed orientations for ", T, " frames");
+    GEARS_CHECK(opt.fixed_orient.allFinite(), "fit_hand: the fixed orientations hold NaN or inf");
+  }
+  // The temporal terms on the fingers in the wrist frame (FitOptions::temporal_in_wrist_frame).
+  const bool wrist_frame = hold_orient && opt.temporal_in_wrist_frame;
   const MatrixXfR start =
-      opt.temporal_in_wrist_frame && opt.fixed_orient.rows() == T
-          ? smooth_joints_in_wrist_frame(joints, opt.fixed_orient, opt.warm_start_sigma)
-          : smooth_joints(joints, opt.warm_start_sigma);
+      wrist_frame ? smooth_joints_in_wrist_frame(joints, opt.fixed_orient, opt.warm_start_sigma)
+                  : smooth_joints(joints, opt.warm_start_sigma);
   if (opt.fit_betas) beta0 = estimate_betas(model, start, beta0);
   const Points rest = rest_skeleton(model, beta0);
   MatrixXfR theta0(T, 3 * kNumSkinJoints);
@@ -357,13 +364,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
   if (penetration)
     GEARS_CHECK(opt.object.poses.size() == static_cast<size_t>(T),
                 "fit_hand: ", opt.object.poses.size(), " object poses for ", T, " frames");
-  const bool hold_orient = opt.fixed_orient.rows() > 0;
-  if (hold_orient) {
-    GEARS_CHECK(opt.fixed_orient.rows() == T, "fit_hand: ", opt.fixed_orient.rows(),
-                " fixed orientations for ", T, " frames");
-    GEARS_CHECK(opt.fixed_orient.allFinite(), "fit_hand: the fixed orientations hold NaN or inf");
-    theta0.leftCols(3) = opt.fixed_orient;
-  }
+  if (hold_orient) theta0.leftCols(3) = opt.fixed_orient;
 
   // Intra-op threads for the fit, restored on exit (also when it throws).
   struct ThreadGuard {
@@ -411,9 +412,7 @@ FitResult fit_hand(const HandModel& model, const MatrixXfR& joints, const FitOpt
 
   // [T, 3, 3] wrist rotations R_t: a row vector x R_t is R_tᵀ x, the wrist frame's coordinates.
   const torch::Tensor wrist_rotations =
-      hold_orient && opt.temporal_in_wrist_frame
-          ? batch_rodrigues(from_matrix(opt.fixed_orient)).detach()
-          : torch::Tensor();
+      wrist_frame ? batch_rodrigues(from_matrix(opt.fixed_orient)).detach() : torch::Tensor();
 
   FitResult res;
   torch::Tensor fitted;

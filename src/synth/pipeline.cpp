@@ -189,33 +189,31 @@ bool GraspHold::held_with_previous(const Trajectory& wrist, const Trajectory& ob
 
 void GraspHold::apply(const Trajectory& wrist, const Trajectory& object, int first_frame,
                       MatrixXfR& refined, MatrixXfR& initial) {
-  // Joints of row r in the wrist frame and back.
-  auto to_wrist = [](const RigidTransform& w, const MatrixXfR& m, Eigen::Index r) {
-    Eigen::Matrix<double, 1, 63> local;
-    for (int k = 0; k < 21; ++k)
-      local.segment<3>(3 * k) =
-          w.inverse().apply(Vec3d(m.block<1, 3>(r, 3 * k).transpose().cast<double>())).transpose();
-    return local;
-  };
-  auto to_world = [](const RigidTransform& w, const Eigen::Matrix<double, 1, 63>& local,
-                     MatrixXfR& m, Eigen::Index r) {
-    for (int k = 0; k < 21; ++k)
-      m.block<1, 3>(r, 3 * k) =
-          w.apply(Vec3d(local.segment<3>(3 * k).transpose())).cast<float>().transpose();
-  };
+  const std::vector<RigidTransform> poses(wrist.poses.begin() + first_frame,
+                                          wrist.poses.begin() + first_frame + refined.rows());
+  // The joints in their wrist frames [rows, 21, 3]; a held row becomes its run's mean so far.
+  torch::Tensor local_refined = joints_to_wrist_frame(refined, poses);
+  torch::Tensor local_initial = joints_to_wrist_frame(initial, poses);
+  std::vector<Eigen::Index> held;
   for (Eigen::Index r = 0; r < refined.rows(); ++r) {
-    const int t = first_frame + static_cast<int>(r);
-    if (!held_with_previous(wrist, object, t)) {
+    if (!held_with_previous(wrist, object, first_frame + static_cast<int>(r))) {
       m_run = 0;
       continue;
     }
-    if (m_run == 0) m_refined_sum.setZero(), m_initial_sum.setZero();
-    ++m_run;
-    const RigidTransform& w = wrist.poses[t];
-    m_refined_sum += to_wrist(w, refined, r);
-    m_initial_sum += to_wrist(w, initial, r);
-    to_world(w, m_refined_sum / m_run, refined, r);
-    to_world(w, m_initial_sum / m_run, initial, r);
+    if (m_run++ == 0)
+      m_refined_sum = torch::zeros({21, 3}, torch::kFloat64), m_initial_sum = m_refined_sum.clone();
+    m_refined_sum += local_refined[r];
+    m_initial_sum += local_initial[r];
+    local_refined[r] = m_refined_sum / m_run;
+    local_initial[r] = m_initial_sum / m_run;
+    held.push_back(r);
+  }
+  if (held.empty()) return;
+  const MatrixXfR held_refined = joints_to_world(local_refined, poses);
+  const MatrixXfR held_initial = joints_to_world(local_initial, poses);
+  for (Eigen::Index r : held) {
+    refined.row(r) = held_refined.row(r);
+    initial.row(r) = held_initial.row(r);
   }
 }
 

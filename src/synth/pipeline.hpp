@@ -93,8 +93,8 @@ class GraspHold {
 
  private:
   bool held_with_previous(const Trajectory& wrist, const Trajectory& object, int t) const;
-  int m_run = 0;  ///< frames of the current run so far (0: none)
-  Eigen::Matrix<double, 1, 63> m_refined_sum, m_initial_sum;  ///< their joints, wrist frame
+  int m_run = 0;                               ///< frames of the current run so far (0: none)
+  torch::Tensor m_refined_sum, m_initial_sum;  ///< their joints in the wrist frame, [21, 3] double
 };
 
 /// Fits the hand to out.joints (when options.fit), puts the fitted wrist on the input wrist,
