@@ -17,7 +17,16 @@ set_target_properties(gears_light PROPERTIES OUTPUT_NAME gears-light)
 target_link_libraries(gears_light PRIVATE gears::io gears::geometry gears::hand CLI11::CLI11)
 gears_warnings(gears_light)
 
-add_executable(gears launcher/gears_launcher.cpp)
+# The launcher prints `gears --help` itself, from gears-main's help embedded at build time.
+set(top_level_help ${CMAKE_CURRENT_BINARY_DIR}/generated/top_level_help.inc)
+add_custom_command(
+  OUTPUT ${top_level_help}
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:gears_main> -DOUTPUT=${top_level_help} -P
+          ${CMAKE_CURRENT_SOURCE_DIR}/launcher/embed_help.cmake
+  DEPENDS gears_main ${CMAKE_CURRENT_SOURCE_DIR}/launcher/embed_help.cmake
+  COMMENT "Embedding gears-main --help in the gears launcher")
+add_executable(gears launcher/gears_launcher.cpp ${top_level_help})
+target_include_directories(gears PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(gears PRIVATE gears::core)
 gears_warnings(gears)
 add_dependencies(gears gears_main gears_light)

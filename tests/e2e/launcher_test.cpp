@@ -41,7 +41,7 @@ TEST(Launcher, StartsTheLightProgramForTheCommandsThatNeedNoLibTorch) {
       // The rest, and anything the light program would not know all of, goes to gears-main.
       {"hand fit j.npz", "gears-main"},
       {"hand --help", "gears-main"},
-      {"--help", "gears-main"},
+      {"--help extra", "gears-main"},
       {"", "gears-main"},
       {"synthesize t.npz -o o.npz", "gears-main"},
       {"--bogus info", "gears-main"},
@@ -60,6 +60,32 @@ TEST(Launcher, StartsTheLightProgramForTheCommandsThatNeedNoLibTorch) {
     EXPECT_NE(help.out.find("gears-light " + command + " [OPTIONS]"), std::string::npos)
         << command << ": " << help.out;
   }
+}
+
+TEST(Launcher, PrintsTheProgramHelpItselfAsGearsMainWould) {
+  if (!fs::exists(GEARS_CLI)) GTEST_SKIP() << "gears CLI not built";
+  const gears::test::ScratchDir dir;
+  const fs::path main_program = fs::path(GEARS_CLI).parent_path() / "gears-main";
+  const gears::test::CliRun main_help =
+      gears::test::run_captured(dir, "'" + main_program.string() + "' --help");
+  ASSERT_EQ(main_help.code, 0) << main_help.err;
+  // A copy of the launcher beside stand-ins that would answer instead if it started them.
+  const fs::path launcher = dir.path() / "gears";
+  fs::copy_file(GEARS_CLI, launcher);
+  write_stand_in(dir.path() / "gears-main");
+  write_stand_in(dir.path() / "gears-light");
+  std::string expected = main_help.out;
+  const std::string name = main_program.string();
+  ASSERT_NE(expected.find("Usage: " + name + " [OPTIONS]"), std::string::npos) << expected;
+  for (size_t at = expected.find(name); at != std::string::npos; at = expected.find(name, at))
+    expected.replace(at, name.size(), launcher.string());
+  for (const std::string args : {"--help", "-h", "-q --help"}) {
+    const gears::test::CliRun help =
+        gears::test::run_captured(dir, "'" + launcher.string() + "' " + args);
+    EXPECT_EQ(help.code, 0) << args;
+    EXPECT_EQ(help.out, expected) << args;
+  }
+  EXPECT_NE(expected.find("synthesize"), std::string::npos) << expected;
 }
 
 TEST(Launcher, TheLightProgramDoesNotLoadLibTorch) {
@@ -101,7 +127,7 @@ TEST(Launcher, StartsTheProgramBesideItWithTheThreadPoolEnvironment) {
 
   fs::remove(program);
   const gears::test::CliRun missing =
-      gears::test::run_captured(dir, "'" + launcher.string() + "' --help");
+      gears::test::run_captured(dir, "'" + launcher.string() + "' train");
   EXPECT_EQ(missing.code, 3);
   EXPECT_NE(missing.err.find("gears-main"), std::string::npos) << missing.err;
   EXPECT_NE(missing.err.find("scripts/build"), std::string::npos) << missing.err;
