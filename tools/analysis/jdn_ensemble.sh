@@ -16,8 +16,14 @@ main=$(pwd)
 run=$(realpath "${1:-runs/s22}")
 tree=${2:-/work/exp}
 [[ -d "$tree" ]] || git worktree add "$tree" HEAD
-(cd "$tree" && { git apply --check "$main/tools/analysis/jdn_ensemble.patch" 2>/dev/null &&
-  git apply "$main/tools/analysis/jdn_ensemble.patch" || true; } && scripts/build --target gears_main gears >/dev/null)
+(
+  cd "$tree"
+  if git apply --check "$main/tools/analysis/jdn_ensemble.patch" 2>/dev/null; then
+    git apply "$main/tools/analysis/jdn_ensemble.patch"
+  fi
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+  CCACHE_BASEDIR="$tree" cmake --build build -j "$(nproc)" --target gears_main gears >/dev/null
+)
 ev() {
   local w=$1
   GEARS_EXPERIMENT_SECOND_REFINER="$run/train/best.ckpt" GEARS_EXPERIMENT_REFINER_WEIGHT="$w" \
