@@ -314,7 +314,9 @@ std::string report_markdown(const EvalReport& report) {
   if (full && init && relaxed) {
     auto check = [](bool ok) { return ok ? "yes" : "**no**"; };
     const double r_init = full->mpjpe / init->mpjpe, r_relaxed = full->mpjpe / relaxed->mpjpe;
-    o << "## Issue 6 checks\n\n"
+    o << "## Targets: gears against its baselines\n\n"
+      << "The acceptance targets of gears' shipped model (its development's issue 6), for any "
+         "model evaluated with these baselines.\n\n"
       << "| check | value | met |\n|---|---:|---|\n"
       << "| MPJPE gears / JointInitNet alone ≤ 0.8 | " << fixed(r_init, 3) << " | "
       << check(r_init <= 0.8) << " |\n"

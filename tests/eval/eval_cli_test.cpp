@@ -180,7 +180,7 @@ TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
   EXPECT_NEAR(r.overall[5].penetration_depth, r.overall[2].penetration_depth, 1e-3);
   const std::string md = test::read_text(out / "report.md");
   EXPECT_NE(md.find("w/o displacement"), std::string::npos);
-  EXPECT_NE(md.find("Issue 6 checks"), std::string::npos);
+  EXPECT_NE(md.find("## Targets: gears against its baselines"), std::string::npos);
 
   // Errors name what is wrong.
   std::string err;

@@ -174,7 +174,7 @@ TEST(EvalReport, CsvAndMarkdown) {
   EXPECT_NE(md.find("paper Table 1"), std::string::npos);
   EXPECT_NE(md.find("| 7.24 | – | 4.36 | 2.24 | 22.7 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| gears | 2 | 24 | 3.75 | 2.75 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("Issue 6 checks"), std::string::npos);
+  EXPECT_NE(md.find("## Targets: gears against its baselines"), std::string::npos);
   EXPECT_NE(md.find("| JointInitNet alone |"), std::string::npos);
   // gears 2.5/5 mm vs init 7.5/10 mm: overall ratio 3.75 / 8.75 < 0.8, met.
   EXPECT_NE(md.find("| MPJPE gears / JointInitNet alone ≤ 0.8 | 0.429 | yes |"), std::string::npos)
