@@ -77,7 +77,8 @@ TEST(Launcher, PrintsTheProgramHelpItselfAsGearsMainWould) {
   std::string expected = main_help.out;
   const std::string name = main_program.string();
   ASSERT_NE(expected.find("Usage: " + name + " [OPTIONS]"), std::string::npos) << expected;
-  for (size_t at = expected.find(name); at != std::string::npos; at = expected.find(name, at))
+  for (size_t at = expected.find(name); at != std::string::npos;
+       at = expected.find(name, at + launcher.string().size()))
     expected.replace(at, name.size(), launcher.string());
   for (const std::string args : {"--help", "-h", "-q --help"}) {
     const gears::test::CliRun help =

@@ -5,8 +5,9 @@
 # (runs/s22/train/best.ckpt, trained on other grasps of the same objects and on its own
 # JointInitNet's errors). w = 0.5 (the two averaged) and w = 0 (the second alone, on joints it
 # was not trained on). The experiment's code is tools/analysis/jdn_ensemble.patch (two
-# environment variables read by synth's pipeline), applied in a git worktree at WORKTREE and
-# built there; main is left as it is. On RUN's test split: gears and JointInitNet alone
+# environment variables read by synth's pipeline), applied in a git worktree at WORKTREE of
+# commit a13c6d7, the code it was written against and run on, and built there; main is left as
+# it is. On RUN's test split: gears and JointInitNet alone
 # (which the mix does not touch), mesh metrics on every 5th frame, two evals side by side.
 #
 #   tools/analysis/jdn_ensemble.sh [RUN] [WORKTREE]    # default runs/s22, /work/exp
@@ -15,11 +16,14 @@ cd "$(dirname "$0")/../.."
 main=$(pwd)
 run=$(realpath "${1:-runs/s22}")
 tree=${2:-/work/exp}
-[[ -d "$tree" ]] || git worktree add "$tree" HEAD
+patch="$main/tools/analysis/jdn_ensemble.patch"
+[[ -d "$tree" ]] || git worktree add "$tree" a13c6d7
 (
   cd "$tree"
-  if git apply --check "$main/tools/analysis/jdn_ensemble.patch" 2>/dev/null; then
-    git apply "$main/tools/analysis/jdn_ensemble.patch"
+  # Applied once; a tree it neither applies to nor is applied in stops the experiment, which
+  # would otherwise measure the shipped model alone under the mixed rows' names.
+  if ! git apply --reverse --check "$patch" 2>/dev/null; then
+    git apply "$patch"
   fi
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
   CCACHE_BASEDIR="$tree" cmake --build build -j "$(nproc)" --target gears_main gears >/dev/null
