@@ -120,7 +120,12 @@ std::string resolve_obj_mesh(const std::string& sequence_path, const Sequence& s
 
 MeshData read_sequence_mesh(const std::string& sequence_path, const Sequence& seq) {
   if (seq.has_embedded_mesh()) return MeshData{seq.obj_verts, seq.obj_faces, {}};
-  return read_mesh(resolve_obj_mesh(sequence_path, seq), parse_length_unit(seq.obj_mesh_unit));
+  const std::string mesh = resolve_obj_mesh(sequence_path, seq);
+  std::error_code ec;
+  GEARS_CHECK(fs::exists(mesh, ec), sequence_path, ": key 'obj_mesh' is '", seq.obj_mesh, "' and ",
+              mesh, " does not exist; correct the key (a relative path is read from ",
+              "the folder of ", sequence_path, ")");
+  return read_mesh(mesh, parse_length_unit(seq.obj_mesh_unit));
 }
 
 std::string relative_mesh_path(const std::string& mesh_path, const std::string& sequence_path) {

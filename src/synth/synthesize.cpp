@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
@@ -120,8 +121,10 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   synth_detail::relax_out_of_reach(scene, wrist, object, 0, options.reach, initial);
   if (options.hold_grasp) synth_detail::GraspHold().apply(wrist, object, 0, refined, initial);
   if (out_of_reach == T) {
-    log_warn("synthesize: the wrist is never within " + std::to_string(options.reach) +
-             " m of the object; the hand stays relaxed");
+    std::ostringstream reach;
+    reach << options.reach * 100.0f;
+    log_warn("synthesize: the wrist is never within " + reach.str() +
+             " cm of the object; the hand stays relaxed");
   } else if (out_of_reach > 0 && options.log_reach) {
     log_info("synthesize: " + std::to_string(out_of_reach) + " of " + std::to_string(T) +
              " frames out of reach use the relaxed hand");

@@ -134,6 +134,12 @@ TEST(SequenceIo, ErrorsNameFileKeyAndFix) {
   EXPECT_NE(msg.find("'obj_transl'"), std::string::npos) << msg;
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
 
+  // A mesh path that leads nowhere names the sequence, the key and what it resolved to.
+  write_sequence(path, good);
+  msg = error_of([&] { read_sequence_mesh(path, read_sequence(path)); });
+  EXPECT_NE(msg.find(path + ": key 'obj_mesh' is 'meshes/mug.obj'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(dir.file("meshes/mug.obj") + " does not exist"), std::string::npos) << msg;
+
   Sequence nan = good;
   nan.wrist_pos(2, 1) = std::numeric_limits<float>::quiet_NaN();
   msg = error_of([&] { write_sequence(path, nan); });

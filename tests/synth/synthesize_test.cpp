@@ -216,7 +216,10 @@ TEST(Synthesize, OutOfReachKeepsTheRelaxedHand) {
   far.obj_transl.col(0).array() += 2.0f;  // two metres away
   SynthesisOptions o;
   o.fit = false;
+  testing::internal::CaptureStderr();
   const Sequence out = synthesize(far, icosphere(0.04f, 3), ck, hand, o);
+  const std::string warning = testing::internal::GetCapturedStderr();
+  EXPECT_NE(warning.find("never within 25 cm of the object"), std::string::npos) << warning;
   // Every frame is the same relaxed hand relative to its wrist.
   for (int t = 1; t < 12; ++t) {
     const RigidTransform w0 =
