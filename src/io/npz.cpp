@@ -616,6 +616,7 @@ Npz Npz::load(const std::string& path) {
     try {
       NpyArray a = read_npy_stream(
           [&in](void* buf, size_t want) -> size_t { return in.read(buf, want); }, where);
+      in.finish();
       npz.set(key, std::move(a));
     } catch (const Unsupported& e) {
       npz.m_unsupported.emplace_back(key, e.what());

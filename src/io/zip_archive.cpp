@@ -50,6 +50,11 @@ std::size_t ZipReader::EntryStream::read(void* buffer, std::size_t n) {
   return static_cast<std::size_t>(r);
 }
 
+void ZipReader::EntryStream::finish() {
+  char extra;
+  GEARS_CHECK(read(&extra, 1) == 0, m_where, ": more data than its size says; the file is damaged");
+}
+
 ZipReader::EntryStream ZipReader::open(std::size_t index) const {
   const Entry& e = m_entries.at(index);
   zip_file_t* zf = zip_fopen_index(m_zip.get(), index, 0);
@@ -63,6 +68,7 @@ std::string ZipReader::read(std::size_t index) const {
   std::string bytes(m_entries.at(index).size, '\0');
   GEARS_CHECK(in.read(bytes.data(), bytes.size()) == bytes.size(), m_path,
               ": cannot decompress entry '", m_entries[index].name, "'; the file is damaged");
+  in.finish();
   return bytes;
 }
 

@@ -29,6 +29,10 @@ class ZipReader {
     /// Up to `n` bytes into `buffer`; fewer only at the entry's end. Throws gears::Error
     /// naming the file and the entry when the data is damaged.
     std::size_t read(void* buffer, std::size_t n);
+    /// Reads past the entry's last byte, where libzip checks its CRC-32: damaged data that
+    /// still decompresses to the right length is only caught there. Throws gears::Error
+    /// naming the file and the entry when the CRC differs or bytes are left.
+    void finish();
 
    private:
     friend class ZipReader;

@@ -19,7 +19,7 @@ template <typename Fn>
 void expect_error(Fn&& fn, std::initializer_list<std::string> parts) {
   try {
     fn();
-    ADD_FAILURE() << "expected gears::Error";
+    ADD_FAILURE() << "expected gears::Error naming " << *parts.begin();
   } catch (const Error& e) {
     const std::string msg = e.what();
     for (const std::string& p : parts) {
