@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "commands.hpp"
 #include "export_glb.hpp"
@@ -17,6 +18,7 @@
 #include "gears/geometry/triangle_mesh.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/hand/hand_model.hpp"
+#include "gears/hand/hand_rig.hpp"
 #include "gears/hand/pose_hand.hpp"
 #include "gears/io/gltf_export.hpp"
 #include "gears/io/mesh_io.hpp"
@@ -48,12 +50,10 @@ MatrixXfR hand_vertices(const Sequence& seq, const HandModel& model, const std::
   MatrixXfR out(T, 3 * V);
   ProgressBar bar(T, "pose hand", "frames");
   for (int t = 0; t < T; ++t) {
-    HandPose pose;
-    pose.betas = seq.hand_betas;
-    pose.theta.row(0) = seq.hand_orient.row(t);
-    for (int j = 0; j < 15; ++j) pose.theta.row(1 + j) = seq.hand_pose.block<1, 3>(t, 3 * j);
-    pose.transl = seq.hand_transl.row(t).transpose();
-    const PosedHand posed = pose_hand(model, pose);
+    const PosedHand posed =
+        pose_hand(model, make_hand_pose(seq.hand_betas, seq.hand_orient.row(t).transpose(),
+                                        seq.hand_pose.row(t).transpose(),
+                                        seq.hand_transl.row(t).transpose()));
     out.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.verts.data(), 3 * V);
     bar.tick();
   }
@@ -143,14 +143,30 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
                       Rgba(0.9f, 0.25f, 0.2f, 1.0f)});
   }
 
+  std::vector<MatrixXfR> rig_vertices;  // each rig's vertices, for the figures
+  const std::string first_name = fs::path(inputs[0].path).stem().string();
   for (const auto& in : inputs) {
     std::string name = fs::path(in.path).stem().string();
-    if (!scene.hands.empty() && scene.hands[0].name == name) name += " (compare)";
+    if (&in != &inputs[0] && name == first_name) name += " (compare)";
     const HandModel m = in.seq->side == model.side ? model : model.mirrored();
     MatrixXfR verts = hand_vertices(*in.seq, m, in.path);
     if (verts.rows() == 0) {
       log_warn(in.path + ": no 'verts' and no hand_* keys; exporting without this hand");
+    } else if (options.rig && in.seq->has_hand_pose()) {
+      SkinnedHandTrack rig = hand_rig(m, *in.seq, name);
+      rig.color = in.color;
+      std::ostringstream note;
+      note << "export: " << name << " as a rig of " << rig.rest_joints.rows() << " joints, within "
+           << rig_deviation(rig, m, *in.seq) * 1e3
+           << " mm of the hand model's vertices (four joints per vertex"
+           << (m.posedirs.cwiseAbs().maxCoeff() > 0 ? ", no pose blend shapes)" : ")");
+      log_info(note.str());
+      rig_vertices.push_back(std::move(verts));
+      scene.rigs.push_back(std::move(rig));
     } else {
+      if (options.rig)
+        log_warn(in.path + ": no hand_* keys, only 'verts'; this hand is exported per vertex, " +
+                 "not as a rig");
       DeformingMeshTrack hand;
       hand.name = name;
       hand.faces = m.faces;
@@ -167,9 +183,14 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
     }
   }
 
-  if (options.figures && !scene.hands.empty()) {
+  // The figures are of the first input's hand, whichever way it is stored.
+  const bool first_is_rig = !scene.rigs.empty() && scene.rigs[0].name == first_name;
+  const MatrixXfR* first_hand = first_is_rig           ? &rig_vertices[0]
+                                : !scene.hands.empty() ? &scene.hands[0].vertices
+                                                       : nullptr;
+  if (options.figures && first_hand) {
     std::vector<double> pd;
-    contact_figures(obj, scene.hands[0].vertices, pd, obj.contact);
+    contact_figures(obj, *first_hand, pd, obj.contact);
     scene.figures["penetration depth (mm)"] = pd;
     const auto max_pd = *std::max_element(pd.begin(), pd.end());
     log_info("export: penetration depth max " + std::to_string(max_pd) + " mm");
@@ -180,7 +201,7 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
   opt.linear_hands = !options.step;
   write_glb(scene, out, opt);
   std::cout << "export: wrote " << out << " (" << T << " frames at " << seq.fps << " fps, "
-            << scene.hands.size() << " hand(s), " << fs::file_size(out) / 1024
+            << scene.hands.size() + scene.rigs.size() << " hand(s), " << fs::file_size(out) / 1024
             << " KiB); view it with: gears view " << out << std::endl;
 }
 
@@ -206,7 +227,11 @@ void add_export_command(CLI::App& app) {
   cmd->add_flag("--no-joints", no_joints, "leave out the joint markers");
   cmd->add_flag("--no-figures", no_figures,
                 "leave out penetration depth and contact (computed per frame otherwise)");
-  cmd->add_flag("--step", o.step, "no blending between frames (STEP morph interpolation)");
+  cmd->add_flag("--step", o.step, "no blending between frames (STEP interpolation)");
+  cmd->add_flag("--rig", o.rig,
+                "each hand as a skinned rig (16 joints, their rotations per frame, four joints "
+                "per vertex) rather than every vertex of every frame: what Blender, Maya or a "
+                "game engine animate and edit; the hand model's pose blend shapes are left out");
   cmd->callback([] {
     o.joints = !no_joints;
     o.figures = !no_figures;

@@ -16,7 +16,8 @@ struct GlbExportOptions {
   std::string compare_path;  ///< a second sequence of the same clip, drawn in another colour
   bool joints = true;        ///< the joint markers
   bool figures = true;       ///< penetration depth and contact heat per frame
-  bool step = false;         ///< no blending between frames (STEP morph interpolation)
+  bool step = false;         ///< no blending between frames (STEP interpolation)
+  bool rig = false;          ///< hands with hand_* keys as skinned rigs (hand_rig.hpp)
 };
 
 /// Writes `out` (.glb) for `seq`, the sequence of the file `seq_path` (its obj_mesh is

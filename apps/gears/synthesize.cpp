@@ -20,7 +20,7 @@ namespace {
 struct SynthesizeArgs {
   std::string task, out, model, mesh, unit, hand, device, glb;
   bool no_fit = false, verts = false, unknown_shape = false, fit_wrist_orientation = false,
-       hold_grasp = false, fit_world_frame = false;
+       hold_grasp = false, fit_world_frame = false, rig = false;
   int window = 0, overlap = -1;
   float penetration_weight = FitOptions().w_penetration;
   int penetration_vertices = FitOptions().penetration_vertices;
@@ -68,6 +68,7 @@ void run(const SynthesizeArgs& a) {
     std::fflush(stdout);  // the line above before the export's log
     GlbExportOptions g;
     g.hand_path = a.hand;
+    g.rig = a.rig;
     export_sequence_glb(out, a.out, a.glb, g);  // warns itself when --no-fit left no hand mesh
   }
 }
@@ -87,6 +88,9 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_option("--glb", a.glb,
                   "Also write an animated .glb of the result (as gears export OUT.npz -o GLB)")
       ->check(output_file({".glb"}));
+  cmd->add_flag("--rig", a.rig,
+                "The --glb's hand as a skinned rig, joint rotations per frame (as gears export "
+                "--rig)");
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--mesh", a.mesh, "Object mesh (default: the task's obj_mesh or embedded mesh)");
   cmd->add_option("--unit", a.unit,

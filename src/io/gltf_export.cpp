@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
 #include "gears/io/atomic_file.hpp"
 
 namespace gears {
@@ -57,6 +58,31 @@ class BufferBuilder {
                : components == 3 ? TINYGLTF_TYPE_VEC3
                                  : TINYGLTF_TYPE_VEC4;
     if (with_bounds) bounds(v.data(), count, components, acc);
+    m_model.accessors.push_back(acc);
+    return static_cast<int>(m_model.accessors.size()) - 1;
+  }
+
+  /// An UNSIGNED_SHORT VEC4 vertex attribute (a skin's JOINTS_0).
+  int add_joint_ids(const SkinnedHandTrack::Influences& ids) {
+    std::vector<uint16_t> v(static_cast<size_t>(ids.size()));
+    for (Eigen::Index i = 0; i < ids.size(); ++i)
+      v[static_cast<size_t>(i)] = static_cast<uint16_t>(ids.data()[i]);
+    tinygltf::Accessor acc;
+    acc.bufferView = add_view(v.data(), v.size() * sizeof(uint16_t), TINYGLTF_TARGET_ARRAY_BUFFER);
+    acc.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+    acc.count = static_cast<size_t>(ids.rows());
+    acc.type = TINYGLTF_TYPE_VEC4;
+    m_model.accessors.push_back(acc);
+    return static_cast<int>(m_model.accessors.size()) - 1;
+  }
+
+  /// A MAT4 float accessor (column-major 4×4 matrices, e.g. inverse bind matrices).
+  int add_matrices(const std::vector<float>& column_major) {
+    tinygltf::Accessor acc;
+    acc.bufferView = add_view(column_major.data(), column_major.size() * sizeof(float), 0);
+    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    acc.count = column_major.size() / 16;
+    acc.type = TINYGLTF_TYPE_MAT4;
     m_model.accessors.push_back(acc);
     return static_cast<int>(m_model.accessors.size()) - 1;
   }
@@ -203,19 +229,45 @@ Value number_array(const std::vector<double>& v) {
   return Value(std::move(a));
 }
 
-/// Quaternions (x, y, z, w as glTF stores them) of the poses, sign-continuous so that
-/// interpolation between neighbouring keys takes the short way.
-std::vector<float> quaternions(const std::vector<RigidTransform>& poses) {
+/// Quaternions (x, y, z, w as glTF stores them) of `count` rotations rotation(k),
+/// sign-continuous so that interpolation between neighbouring keys takes the short way.
+template <class RotationAt>
+std::vector<float> continuous_quaternions(size_t count, RotationAt&& rotation) {
   std::vector<float> out;
-  out.reserve(poses.size() * 4);
+  out.reserve(count * 4);
   Eigen::Quaterniond prev(1, 0, 0, 0);
-  for (size_t k = 0; k < poses.size(); ++k) {
-    Eigen::Quaterniond q(poses[k].R);
+  for (size_t k = 0; k < count; ++k) {
+    Eigen::Quaterniond q = rotation(k);
     q.normalize();
     if (k > 0 && q.dot(prev) < 0) q.coeffs() *= -1.0;
     prev = q;
     out.insert(out.end(), {static_cast<float>(q.x()), static_cast<float>(q.y()),
                            static_cast<float>(q.z()), static_cast<float>(q.w())});
+  }
+  return out;
+}
+
+std::vector<float> quaternions(const std::vector<RigidTransform>& poses) {
+  return continuous_quaternions(poses.size(),
+                                [&](size_t k) { return Eigen::Quaterniond(poses[k].R); });
+}
+
+/// Joint j's local rotation at every frame of a rig.
+std::vector<float> joint_quaternions(const SkinnedHandTrack& rig, int j) {
+  return continuous_quaternions(static_cast<size_t>(rig.num_frames()), [&](size_t k) {
+    const Vec3d aa =
+        rig.rotations.block<1, 3>(static_cast<Eigen::Index>(k), 3 * j).transpose().cast<double>();
+    return axis_angle_to_quaternion(aa);
+  });
+}
+
+/// The rig's inverse bind matrices, column-major: joint j's rest frame is the translation to
+/// its rest position (the rest pose has no rotation), so its inverse is T(−J_j).
+std::vector<float> inverse_bind_matrices(const SkinnedHandTrack& rig) {
+  std::vector<float> out;
+  for (Eigen::Index j = 0; j < rig.rest_joints.rows(); ++j) {
+    const Vec3 J = rig.rest_joints.row(j).transpose();
+    out.insert(out.end(), {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -J.x(), -J.y(), -J.z(), 1});
   }
   return out;
 }
@@ -236,11 +288,87 @@ int AnimatedScene::num_frames() const {
   for (const auto& o : objects)
     take(static_cast<Eigen::Index>(o.poses.size()), "object '" + o.name + "'");
   for (const auto& h : hands) take(h.vertices.rows(), "hand '" + h.name + "'");
+  for (const auto& r : rigs) take(r.num_frames(), "rig '" + r.name + "'");
   for (const auto& m : markers) take(m.points.rows(), "markers '" + m.name + "'");
   for (const auto& [name, values] : figures)
     take(static_cast<Eigen::Index>(values.size()), "figure '" + name + "'");
   GEARS_CHECK(t >= 1, "AnimatedScene: no track has any frame; add an object, hand or markers");
   return t;
+}
+
+void SkinnedHandTrack::validate() const {
+  const std::string what = "write_glb: rig '" + name + "'";
+  const Eigen::Index V = rest_vertices.rows(), J = rest_joints.rows();
+  GEARS_CHECK(V > 0 && J > 0, what, " has no vertices or no joints");
+  check_faces(faces, V, "rig '" + name + "'");
+  GEARS_CHECK(static_cast<Eigen::Index>(parents.size()) == J, what, " has ", parents.size(),
+              " parents for ", J, " joints");
+  GEARS_CHECK(parents[0] == -1, what, ": joint 0 must be the root (parent −1)");
+  for (Eigen::Index j = 1; j < J; ++j)
+    GEARS_CHECK(parents[size_t(j)] >= 0 && parents[size_t(j)] < j, what, ": joint ", j,
+                " has parent ", parents[size_t(j)], "; every parent must come before its child");
+  GEARS_CHECK(joint_names.empty() || static_cast<Eigen::Index>(joint_names.size()) == J, what,
+              " has ", joint_names.size(), " joint names for ", J, " joints");
+  GEARS_CHECK(joint_ids.rows() == V && joint_weights.rows() == V, what,
+              ": joint_ids and joint_weights need one row per vertex (", V, ")");
+  for (Eigen::Index v = 0; v < V; ++v) {
+    for (int i = 0; i < 4; ++i) {
+      GEARS_CHECK(joint_ids(v, i) >= 0 && joint_ids(v, i) < J, what, ": vertex ", v,
+                  " names joint ", joint_ids(v, i), " of ", J);
+      if (joint_weights(v, i) == 0.0f) {
+        GEARS_CHECK(joint_ids(v, i) == 0, what, ": vertex ", v, " names joint ", joint_ids(v, i),
+                    " at weight 0; an unused influence must name joint 0");
+        continue;
+      }
+      for (int k = 0; k < i; ++k)
+        GEARS_CHECK(joint_weights(v, k) == 0.0f || joint_ids(v, k) != joint_ids(v, i), what,
+                    ": vertex ", v, " names joint ", joint_ids(v, i), " twice");
+    }
+    GEARS_CHECK(
+        joint_weights.row(v).minCoeff() >= 0 && std::abs(joint_weights.row(v).sum() - 1.0f) < 1e-4f,
+        what, ": the weights of vertex ", v, " must be non-negative and sum to 1");
+  }
+  GEARS_CHECK(rotations.cols() == 3 * J && translation.rows() == rotations.rows(), what,
+              ": rotations must be T by 3J (J = ", J, ") and translation T by 3, got ",
+              rotations.rows(), " by ", rotations.cols(), " and ", translation.rows(), " rows");
+  check_finite(rest_vertices.data(), static_cast<size_t>(rest_vertices.size()), what);
+  check_finite(rotations.data(), static_cast<size_t>(rotations.size()), what);
+  check_finite(translation.data(), static_cast<size_t>(translation.size()), what);
+}
+
+Points SkinnedHandTrack::skin(int frame) const {
+  GEARS_CHECK(frame >= 0 && frame < num_frames(), "rig '", name, "': no frame ", frame, " of ",
+              num_frames());
+  const Eigen::Index J = rest_joints.rows();
+  std::vector<Mat3d> G(static_cast<size_t>(J));
+  std::vector<Vec3d> t(static_cast<size_t>(J));
+  for (Eigen::Index j = 0; j < J; ++j) {
+    const Mat3d R =
+        axis_angle_to_matrix(rotations.block<1, 3>(frame, 3 * j).transpose().cast<double>());
+    const Vec3d Jj = rest_joints.row(j).transpose().cast<double>();
+    const int p = parents[static_cast<size_t>(j)];
+    if (p < 0) {
+      G[size_t(j)] = R;
+      t[size_t(j)] = Jj;
+    } else {
+      const Vec3d Jp = rest_joints.row(p).transpose().cast<double>();
+      G[size_t(j)] = G[size_t(p)] * R;
+      t[size_t(j)] = t[size_t(p)] + G[size_t(p)] * (Jj - Jp);
+    }
+  }
+  const Vec3d transl = translation.row(frame).transpose().cast<double>();
+  Points out(rest_vertices.rows(), 3);
+  for (Eigen::Index v = 0; v < rest_vertices.rows(); ++v) {
+    const Vec3d x = rest_vertices.row(v).transpose().cast<double>();
+    Vec3d y = transl;
+    for (int i = 0; i < 4; ++i) {
+      const auto j = static_cast<size_t>(joint_ids(v, i));
+      y += double(joint_weights(v, i)) *
+           (G[j] * (x - rest_joints.row(Eigen::Index(j)).transpose().cast<double>()) + t[j]);
+    }
+    out.row(v) = y.transpose().cast<float>();
+  }
+  return out;
 }
 
 void write_glb(const AnimatedScene& scene, const std::string& path,
@@ -411,6 +539,72 @@ void write_glb(const AnimatedScene& scene, const std::string& path,
     }
   }
 
+  // Rigs: the joints under the root, the skinned mesh a scene node of its own (below).
+  std::vector<int> skinned_mesh_nodes;
+  for (const auto& rig : scene.rigs) {
+    rig.validate();
+    const auto J = static_cast<int>(rig.rest_joints.rows());
+    const int mat = add_material(model, rig.name, rig.color, true);
+    const int mesh_id = add_mesh(model, bb, rig.name, rig.rest_vertices, rig.faces, mat);
+    auto& prim = model.meshes[static_cast<size_t>(mesh_id)].primitives[0];
+    prim.attributes["JOINTS_0"] = bb.add_joint_ids(rig.joint_ids);
+    prim.attributes["WEIGHTS_0"] =
+        bb.add_floats(std::vector<float>(rig.joint_weights.data(),
+                                         rig.joint_weights.data() + rig.joint_weights.size()),
+                      4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+
+    tinygltf::Skin skin;
+    skin.name = rig.name + " skeleton";
+    skin.inverseBindMatrices = bb.add_matrices(inverse_bind_matrices(rig));
+    for (int j = 0; j < J; ++j) {
+      tinygltf::Node joint;
+      joint.name = rig.name + " " +
+                   (rig.joint_names.empty() ? "joint_" + std::to_string(j)
+                                            : rig.joint_names[static_cast<size_t>(j)]);
+      const int p = rig.parents[static_cast<size_t>(j)];
+      Vec3 offset = rig.rest_joints.row(j).transpose();
+      if (p >= 0)
+        offset -= rig.rest_joints.row(p).transpose();
+      else
+        offset += rig.translation.row(0).transpose();
+      joint.translation = {offset.x(), offset.y(), offset.z()};
+      const std::vector<float> rot = joint_quaternions(rig, j);
+      joint.rotation = {rot[0], rot[1], rot[2], rot[3]};
+      const int id = add_node(joint);
+      skin.joints.push_back(id);
+      if (p >= 0)
+        model.nodes[static_cast<size_t>(skin.joints[static_cast<size_t>(p)])].children.push_back(
+            id);
+      else
+        children.push_back(id);
+      if (T > 1) {
+        const std::string interpolation = options.linear_hands ? "LINEAR" : "STEP";
+        add_channel(id, "rotation", rot, 4, interpolation);
+        if (p < 0) {
+          std::vector<float> tr(static_cast<size_t>(T) * 3);
+          for (int k = 0; k < T; ++k)
+            for (int c = 0; c < 3; ++c)
+              tr[static_cast<size_t>(3 * k + c)] = rig.rest_joints(0, c) + rig.translation(k, c);
+          add_channel(id, "translation", tr, 3, interpolation);
+        }
+      }
+    }
+    skin.skeleton = skin.joints[0];
+    model.skins.push_back(skin);
+
+    tinygltf::Node node;
+    node.name = rig.name;
+    node.mesh = mesh_id;
+    node.skin = static_cast<int>(model.skins.size()) - 1;
+    Value::Object ex;
+    ex["role"] = Value(std::string("hand"));
+    ex["name"] = Value(rig.name);
+    ex["num_vertices"] = Value(static_cast<int>(rig.rest_vertices.rows()));
+    ex["rig"] = Value(true);
+    node.extras = gears_extras(std::move(ex));
+    skinned_mesh_nodes.push_back(add_node(node));
+  }
+
   // Markers: a group node per track, one sphere node per point.
   for (const auto& mk : scene.markers) {
     const std::string what = "markers '" + mk.name + "'";
@@ -452,6 +646,7 @@ void write_glb(const AnimatedScene& scene, const std::string& path,
   tinygltf::Scene sc;
   sc.name = "gears";
   sc.nodes = {root_id};
+  sc.nodes.insert(sc.nodes.end(), skinned_mesh_nodes.begin(), skinned_mesh_nodes.end());
   Value::Object ex;
   ex["fps"] = Value(scene.fps);
   ex["num_frames"] = Value(T);

@@ -53,6 +53,8 @@ class ViewerE2E : public ::testing::Test {
     if (m_view_pid > 0) ::kill(m_view_pid, SIGTERM);
   }
 
+  void export_and_view(const std::string& export_flags);
+
   fs::path m_viewer, m_dir;
   pid_t m_view_pid = -1;
 };
@@ -78,13 +80,15 @@ np.savez(sys.argv[1], fps=np.float32(30), side=np.array('right'),
          hand_pose=pose, hand_transl=hand_transl, joints=joints)
 )PY";
 
-TEST_F(ViewerE2E, ExportViewAndRenderInChromium) {
+/// Exports the clip (`export_flags`: "" for a morph-target hand, "--rig" for a skinned rig),
+/// serves it with `gears view` and drives the page in Chromium: the known motion must come out.
+void ViewerE2E::export_and_view(const std::string& export_flags) {
   // 1. Sequence → .glb.
   std::ofstream(m_dir / "make.py") << kMakeSequence;
   const fs::path seq = m_dir / "clip.npz", glb = m_dir / "clip.glb";
   ASSERT_EQ(run("/usr/bin/python3 " + q(m_dir / "make.py") + " " + q(seq)), 0);
-  ASSERT_EQ(run(std::string("'") + GEARS_CLI + "' export " + q(seq) + " -o " + q(glb) + " > " +
-                q(m_dir / "export.log") + " 2>&1"),
+  ASSERT_EQ(run(std::string("'") + GEARS_CLI + "' export " + q(seq) + " -o " + q(glb) + " " +
+                export_flags + " > " + q(m_dir / "export.log") + " 2>&1"),
             0)
       << slurp(m_dir / "export.log");
 
@@ -129,8 +133,18 @@ TEST_F(ViewerE2E, ExportViewAndRenderInChromium) {
   EXPECT_NEAR(dx, 0.003 * (kFrames - 1), 1e-5);
   EXPECT_NEAR(dy, 0.001 * (kFrames - 1), 1e-5);
   EXPECT_NEAR(dz, 0.0, 1e-5);
+  // The box is carried 2 mm along x per frame, up to the last frame (which the mixer must not
+  // wrap to the first).
+  EXPECT_NEAR(r["last"]["object"][0].get<double>() - r["first"]["object"][0].get<double>(),
+              0.002 * (kFrames - 1), 1e-6);
   EXPECT_GT(r["foreground"][0].get<double>(), 0.002);
   EXPECT_GT(r["difference"].get<double>(), 0.0005);
+}
+
+TEST_F(ViewerE2E, ExportViewAndRenderInChromium) {
+  export_and_view("");
+  if (HasFatalFailure()) return;
+  const fs::path glb = m_dir / "clip.glb";
 
   // 4. `gears render`: two frames as one strip of two 320×240 pictures.
   const fs::path png = m_dir / "strip.png";
@@ -164,6 +178,14 @@ TEST_F(ViewerE2E, ExportViewAndRenderInChromium) {
                 q(m_dir / "bad.png") + " --frames 99 > /dev/null 2>&1"),
             0);
   EXPECT_FALSE(fs::exists(m_dir / "bad.png"));
+}
+
+// The same clip with the hand as a skinned rig: three skins it from the animated joints, and
+// the hand moves as the morph-target hand does.
+TEST_F(ViewerE2E, ARigPlaysInChromium) {
+  export_and_view("--rig");
+  EXPECT_NE(slurp(m_dir / "export.log").find("as a rig of 16 joints"), std::string::npos)
+      << slurp(m_dir / "export.log");
 }
 
 }  // namespace

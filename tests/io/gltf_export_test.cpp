@@ -9,6 +9,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -87,6 +89,38 @@ AnimatedScene make_scene() {
   return s;
 }
 
+/// A rig of three joints in a chain along x (a finger: root near the origin, then 3 and 6 cm
+/// out) skinning a bar of vertices, bending and moving over the frames. Vertex i lies at
+/// x = 0.01 i with weights shared between two joints.
+SkinnedHandTrack make_rig() {
+  SkinnedHandTrack r;
+  r.name = "rig";
+  const int V = 9;
+  r.rest_vertices.resize(V, 3);
+  for (int i = 0; i < V; ++i) r.rest_vertices.row(i) << 0.01f * i, 0.004f * (i % 2), 0.002f;
+  r.faces.resize(V - 2, 3);
+  for (int i = 0; i + 2 < V; ++i) r.faces.row(i) << i, i + 1, i + 2;
+  r.rest_joints.resize(3, 3);
+  r.rest_joints << 0.001f, 0.003f, 0.002f, 0.03f, 0.001f, 0.004f, 0.06f, 0.002f, 0.0f;
+  r.parents = {-1, 0, 1};
+  r.joint_ids.resize(V, 4);
+  r.joint_weights.resize(V, 4);
+  for (int i = 0; i < V; ++i) {
+    const int a = std::min(i / 3, 2), b = (a + 1) % 3;
+    const float w = 0.5f + 0.05f * static_cast<float>(i % 3);
+    r.joint_ids.row(i) << a, b, 0, 0;  // unused influences name joint 0
+    r.joint_weights.row(i) << w, 1.0f - w, 0.0f, 0.0f;
+  }
+  r.rotations.resize(kFrames, 9);
+  r.translation.resize(kFrames, 3);
+  for (int k = 0; k < kFrames; ++k) {
+    const float a = 0.1f * static_cast<float>(k);
+    r.rotations.row(k) << 0.2f * a, 0.0f, a, 0.0f, 0.0f, 1.5f * a, 0.3f * a, 0.0f, 2.0f * a;
+    r.translation.row(k) << 0.01f * static_cast<float>(k), 0.02f, 0.1f;
+  }
+  return r;
+}
+
 /// Outputs stay in the build tree for inspection; every run overwrites them.
 fs::path temp_dir() {
   fs::path d = fs::path(GEARS_BINARY_DIR) / "test-output" / "gltf_export";
@@ -106,7 +140,7 @@ struct Glb {
     const json& view = doc["bufferViews"][acc["bufferView"].get<int>()];
     const size_t off = view.value("byteOffset", size_t(0)) + acc.value("byteOffset", size_t(0));
     const std::string type = acc["type"];
-    const size_t comps = type == "SCALAR" ? 1 : type == "VEC3" ? 3 : 4;
+    const size_t comps = type == "SCALAR" ? 1 : type == "VEC3" ? 3 : type == "MAT4" ? 16 : 4;
     std::vector<float> out(acc["count"].get<size_t>() * comps);
     EXPECT_LE(off + out.size() * 4, bin.size());
     std::memcpy(out.data(), bin.data() + off, out.size() * 4);
@@ -287,7 +321,9 @@ TEST(GltfExport, PassesKhronosValidator) {
       << "viewer/node_modules is missing: run scripts/setup-viewer";
   const fs::path dir = temp_dir();
   const fs::path out = dir / "validate.glb";
-  write_glb(make_scene(), out.string());
+  AnimatedScene scene = make_scene();
+  scene.rigs.push_back(make_rig());
+  write_glb(scene, out.string());
   const fs::path report = dir / "report.json";
   const std::string cmd = "node '" + (viewer / "scripts" / "validate.mjs").string() + "' '" +
                           out.string() + "' > '" + report.string() + "' 2>&1";
@@ -302,6 +338,131 @@ TEST(GltfExport, PassesKhronosValidator) {
   EXPECT_EQ(r["issues"]["numErrors"], 0) << text;
   EXPECT_EQ(r["info"]["animationCount"], 1) << text;
   EXPECT_EQ(r["info"]["hasMorphTargets"], true) << text;
+  EXPECT_EQ(r["info"]["hasSkins"], true) << text;
+  EXPECT_EQ(r["issues"]["numWarnings"], 0) << text;
+}
+
+/// Local transform of a glTF node from its translation and rotation (x, y, z, w).
+Eigen::Matrix4d trs(const std::vector<float>& t, const std::vector<float>& q) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().matrix();
+  m.topRightCorner<3, 1>() = Vec3d(t[0], t[1], t[2]);
+  return m;
+}
+
+std::vector<float> slice(const std::vector<float>& v, size_t at, size_t n) {
+  return std::vector<float>(v.begin() + static_cast<long>(at * n),
+                            v.begin() + static_cast<long>(at * n + n));
+}
+
+/// Frame k of a rig as a glTF player poses it: each joint node's animated rotation (and the
+/// root's translation) composed up the node tree under the root, times the inverse bind
+/// matrices, blended by JOINTS_0/WEIGHTS_0; returned in the scene's z-up world.
+Points glb_skinned_vertices(const Glb& g, const std::string& mesh_node, int k) {
+  const json& node = *g.node(mesh_node);
+  const json& skin = g.doc["skins"][node["skin"].get<int>()];
+  const json& prim = g.doc["meshes"][node["mesh"].get<int>()]["primitives"][0];
+  const std::vector<float> pos = g.floats(prim["attributes"]["POSITION"].get<int>());
+  const std::vector<float> wts = g.floats(prim["attributes"]["WEIGHTS_0"].get<int>());
+  const json& ids_acc = g.doc["accessors"][prim["attributes"]["JOINTS_0"].get<int>()];
+  EXPECT_EQ(ids_acc["componentType"].get<int>(), 5123);  // UNSIGNED_SHORT
+  const json& ids_view = g.doc["bufferViews"][ids_acc["bufferView"].get<int>()];
+  const uint8_t* ids = g.bin.data() + ids_view.value("byteOffset", size_t(0));
+  const std::vector<float> ibm = g.floats(skin["inverseBindMatrices"].get<int>());
+
+  // Every node's parent, then each joint's world matrix at frame k.
+  std::map<int, int> parent;
+  for (size_t i = 0; i < g.doc["nodes"].size(); ++i)
+    for (const auto& c : g.doc["nodes"][i].value("children", json::array()))
+      parent[c.get<int>()] = static_cast<int>(i);
+  auto local = [&](int n) {
+    const json& nd = g.doc["nodes"][n];
+    std::vector<float> t = nd.value("translation", std::vector<float>{0, 0, 0});
+    std::vector<float> q = nd.value("rotation", std::vector<float>{0, 0, 0, 1});
+    if (const json* s = g.sampler(n, "translation"))
+      t = slice(g.floats((*s)["output"]), size_t(k), 3);
+    if (const json* s = g.sampler(n, "rotation")) q = slice(g.floats((*s)["output"]), size_t(k), 4);
+    return trs(t, q);
+  };
+  std::function<Eigen::Matrix4d(int)> world = [&](int n) -> Eigen::Matrix4d {
+    const auto it = parent.find(n);
+    return it == parent.end() ? local(n) : Eigen::Matrix4d(world(it->second) * local(n));
+  };
+  std::vector<Eigen::Matrix4d> joint_matrix;
+  for (size_t j = 0; j < skin["joints"].size(); ++j) {
+    Eigen::Matrix4d inv;
+    for (int c = 0; c < 16; ++c) inv(c % 4, c / 4) = ibm[16 * j + static_cast<size_t>(c)];
+    joint_matrix.push_back(world(skin["joints"][j].get<int>()) * inv);
+  }
+  const Eigen::Matrix4d to_z_up = world(g.node_index("gears_root")).inverse();
+  const size_t V = pos.size() / 3;
+  Points out(static_cast<Eigen::Index>(V), 3);
+  for (size_t v = 0; v < V; ++v) {
+    Eigen::Vector4d x(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2], 1.0), y = Eigen::Vector4d::Zero();
+    for (size_t i = 0; i < 4; ++i) {
+      uint16_t j;
+      std::memcpy(&j, ids + 2 * (4 * v + i), 2);
+      y += wts[4 * v + i] * (joint_matrix[j] * x);
+    }
+    out.row(static_cast<Eigen::Index>(v)) = (to_z_up * y).head<3>().cast<float>().transpose();
+  }
+  return out;
+}
+
+TEST(GltfExport, ARigPosesAsGltfSkinningDoes) {
+  const SkinnedHandTrack rig = make_rig();
+  // skin(): frame 0 bends the chain, so it is not the rest bar; the root moves it by 'translation'.
+  const Points v5 = rig.skin(5);
+  EXPECT_GT((v5 - rig.rest_vertices).rowwise().norm().maxCoeff(), 0.01f);
+  // The root joint's vertex (weight 0.5 on joint 0 and 1, at the root) moves with the root alone.
+  SkinnedHandTrack still = rig;
+  still.rotations.setZero();
+  const Points moved = still.skin(3);
+  for (Eigen::Index v = 0; v < moved.rows(); ++v)
+    EXPECT_LT((moved.row(v) - rig.rest_vertices.row(v) - rig.translation.row(3)).norm(), 1e-6f);
+
+  AnimatedScene s = make_scene();
+  s.rigs.push_back(rig);
+  const fs::path out = temp_dir() / "rig.glb";
+  write_glb(s, out.string());
+  const Glb g = read_glb(out);
+  ASSERT_EQ(g.doc["skins"].size(), 1u);
+  EXPECT_EQ(g.doc["skins"][0]["joints"].size(), 3u);
+  // The skinned mesh is a scene root of its own; the joints hang under gears_root.
+  const int mesh_node = g.node_index("rig");
+  const auto roots = g.doc["scenes"][0]["nodes"].get<std::vector<int>>();
+  EXPECT_NE(std::find(roots.begin(), roots.end(), mesh_node), roots.end());
+  EXPECT_EQ(g.node("rig")->at("extras")["gears"]["rig"], true);
+  for (int k : {0, 5, kFrames - 1}) {
+    const Points played = glb_skinned_vertices(g, "rig", k);
+    EXPECT_LT((played - rig.skin(k)).rowwise().norm().maxCoeff(), 2e-6f) << "frame " << k;
+  }
+}
+
+TEST(GltfExport, RejectsABadRig) {
+  AnimatedScene s = make_scene();
+  auto fails = [&](SkinnedHandTrack r, const std::string& needle) {
+    s.rigs = {r};
+    try {
+      write_glb(s, (temp_dir() / "bad-rig.glb").string());
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  SkinnedHandTrack r = make_rig();
+  r.parents = {-1, 2, 1};
+  fails(r, "joint 1 has parent 2");
+  r = make_rig();
+  r.joint_weights(4, 0) = 0.9f;
+  fails(r, "weights of vertex 4");
+  r = make_rig();
+  r.joint_ids(2, 1) = r.joint_ids(2, 0);
+  fails(r, "vertex 2 names joint");
+  r = make_rig();
+  r.rotations.conservativeResize(kFrames - 1, Eigen::NoChange);
+  r.translation.conservativeResize(kFrames - 1, Eigen::NoChange);
+  fails(r, "rig 'rig' has 11 frames");
 }
 
 }  // namespace

@@ -3,7 +3,8 @@
 // Objects and markers animate through three's AnimationMixer. Hands are morph-target meshes
 // with one target per frame (docs/VIEWER.md); instead of letting the GPU blend hundreds of
 // targets, the viewer writes the frame's vertices into the position attribute itself, which
-// is exact, works for any number of frames and keeps the shader simple.
+// is exact, works for any number of frames and keeps the shader simple. A hand exported as a
+// rig (`gears export --rig`) is a skinned mesh: the mixer turns its joints and three skins it.
 //
 // URL parameters: file=URL of the .glb, frame=N (start paused at frame N), ui=0 (canvas only,
 // for `gears render`), view=close (each frame shown paused is a close-up of that frame). A
@@ -68,12 +69,13 @@ window.addEventListener('resize', () => {
 const state = {
   root: null, // the glTF scene
   mixer: null,
+  action: null, // the clip's, played once
   fps: 30,
   numFrames: 1,
   time: 0, // seconds
   playing: false,
   speed: 1,
-  hands: [], // {name, mesh, base: Float32Array, deltas: Float32Array[] (frame k ≥ 1), linear}
+  hands: [], // {name, mesh, base: Float32Array, deltas: Float32Array[] (frame k ≥ 1), linear} or {name, mesh, rig: true}
   markers: [], // {name, group}
   objects: [], // {name, mesh, contact: {indices, values} | null}
   figures: {}, // name → per-frame values
@@ -94,7 +96,10 @@ function render() {
 function applyTime(time) {
   const last = (state.numFrames - 1) / state.fps;
   state.time = Math.min(Math.max(time, 0), last);
-  if (state.mixer) state.mixer.setTime(state.time);
+  if (state.mixer) {
+    state.action.reset(); // a finished action holds still until reset
+    state.mixer.setTime(state.time);
+  }
   const f = state.time * state.fps;
   for (const hand of state.hands) updateHand(hand, f);
   const frame = frameAt(state.time);
@@ -103,6 +108,7 @@ function applyTime(time) {
 }
 
 function updateHand(hand, f) {
+  if (hand.rig) return; // the mixer has posed its joints
   const pos = hand.mesh.geometry.attributes.position;
   const out = pos.array;
   let k0 = Math.floor(f + 1e-6);
@@ -169,7 +175,9 @@ function escapeHtml(s) {
 // Loading.
 function clear() {
   if (state.root) scene.remove(state.root);
-  Object.assign(state, { root: null, mixer: null, hands: [], markers: [], objects: [], figures: {} });
+  Object.assign(state, {
+    root: null, mixer: null, action: null, hands: [], markers: [], objects: [], figures: {},
+  });
 }
 
 function setup(gltf) {
@@ -195,7 +203,12 @@ function setup(gltf) {
     // Hands are posed by updateHand; drop their weight tracks from the mixer.
     clip.tracks = clip.tracks.filter((t) => !t.name.endsWith('.morphTargetInfluences'));
     state.mixer = new THREE.AnimationMixer(root);
-    state.mixer.clipAction(clip).play();
+    // Played once and held at its end: looping, the mixer wraps the last frame's time to 0 and
+    // shows the first frame's objects and joints there. applyTime restarts it for every time.
+    state.action = state.mixer.clipAction(clip);
+    state.action.setLoop(THREE.LoopOnce, 1);
+    state.action.clampWhenFinished = true;
+    state.action.play();
     if (!info.num_frames) numFrames = Math.round(clip.duration * state.fps) + 1;
   }
   state.numFrames = numFrames;
@@ -214,6 +227,12 @@ function setup(gltf) {
 }
 
 function makeHand(mesh, g, json) {
+  if (g.rig) {
+    // Skinned: its bounds move with the joints, so three's culling by the rest pose's bounds
+    // would hide it; it is always drawn.
+    mesh.frustumCulled = false;
+    return { name: g.name, mesh, rig: true };
+  }
   const geom = mesh.geometry;
   const targets = (geom.morphAttributes && geom.morphAttributes.position) || [];
   const deltas = targets.map((t) => Float32Array.from(t.array));
@@ -542,7 +561,7 @@ const hook = {
   handBox(name) {
     const h = state.hands.find((x) => x.name === name);
     if (!h) return null;
-    h.mesh.updateMatrixWorld(true);
+    state.root.updateMatrixWorld(true); // a rig's joints too
     const b = new THREE.Box3().setFromObject(h.mesh, true);
     return { min: b.min.toArray(), max: b.max.toArray() };
   },
@@ -550,8 +569,9 @@ const hook = {
   handVertex(name, i) {
     const h = state.hands.find((x) => x.name === name);
     if (!h) return null;
-    h.mesh.updateMatrixWorld(true);
-    const v = new THREE.Vector3().fromBufferAttribute(h.mesh.geometry.attributes.position, i);
+    state.root.updateMatrixWorld(true); // a rig's joints too
+    // A skinned mesh's vertex as its joints place it; a morph hand's is its attribute's.
+    const v = h.mesh.getVertexPosition(i, new THREE.Vector3());
     return v.applyMatrix4(h.mesh.matrixWorld).toArray();
   },
   /// World-space position of an object's origin at the current frame.

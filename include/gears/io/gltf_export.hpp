@@ -1,6 +1,7 @@
 /// @file
 /// @brief Animated binary glTF 2.0 (.glb) export of a hand–object clip: rigid objects, deforming
-/// hands (morph targets, one per frame) and joint markers, with per-frame figures in `extras`.
+/// hands (morph targets, one per frame) or skinned hand rigs, and joint markers, with per-frame
+/// figures in `extras`.
 #pragma once
 
 #include <map>
@@ -41,6 +42,34 @@ struct DeformingMeshTrack {
   Rgba color = Rgba(0.93f, 0.72f, 0.60f, 1.0f);
 };
 
+/// A hand as a skinned rig (a glTF skin): a tree of joints animated by their local rotations
+/// and the root's translation, the mesh bound to it by linear blend skinning with four joints
+/// per vertex, which every glTF tool plays. Animators can edit its poses; it stores #J
+/// rotations a frame where a DeformingMeshTrack stores every vertex. Posed vertex (paper Eq. 4,
+/// MANO's kinematics): Σ_i w_i (G_j (x − J_j) + t_j) + transl over its influences j = joint
+/// ids, with G_0 = R_0, t_0 = J_0, G_k = G_parent R_k, t_k = t_parent + G_parent (J_k − J_parent).
+struct SkinnedHandTrack {
+  using Influences = Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>;
+  using InfluenceWeights = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;
+  std::string name = "hand";
+  Points rest_vertices;      ///< #V by 3: the hand at zero pose, metres
+  Faces faces;               ///< #F by 3
+  Points rest_joints;        ///< #J by 3: the joints at zero pose
+  std::vector<int> parents;  ///< #J: −1 for the root, joint 0; every parent < its child
+  std::vector<std::string> joint_names;  ///< #J names, or empty (joint_0, joint_1, …)
+  Influences joint_ids;                  ///< #V by 4 joints of each vertex (0 where unused)
+  InfluenceWeights joint_weights;        ///< #V by 4, each row sums to 1; a joint weighs once
+  MatrixXfR rotations;                   ///< #T by 3J: local axis-angle of every joint
+  Points translation;                    ///< #T by 3: added to every joint and vertex
+  Rgba color = Rgba(0.93f, 0.72f, 0.60f, 1.0f);
+
+  int num_frames() const { return static_cast<int>(rotations.rows()); }
+  /// Frame t's posed vertices, #V by 3: what a glTF player shows at t = frame / fps.
+  Points skin(int frame) const;
+  /// Checks shapes, the tree and the weights; throws gears::Error naming the track.
+  void validate() const;
+};
+
 /// Points moving per frame (e.g. the 21 hand joints), drawn as small spheres.
 struct PointTrack {
   std::string name = "joints";
@@ -55,6 +84,7 @@ struct AnimatedScene {
   bool z_up = true;  ///< world up is +z (DESIGN §3): a root rotation turns it into glTF's +y
   std::vector<RigidMeshTrack> objects;
   std::vector<DeformingMeshTrack> hands;
+  std::vector<SkinnedHandTrack> rigs;  ///< hands as skinned rigs (gears export --rig)
   std::vector<PointTrack> markers;
   /// Per-frame scalar figures shown by the viewer, e.g. {"penetration_depth_mm", T values}.
   std::map<std::string, std::vector<double>> figures;
@@ -77,11 +107,13 @@ struct GltfExportOptions {
 /// +y); under it one node per object (translation/rotation animated), one node per hand (a
 /// mesh whose base shape is frame 0 and whose morph target k−1 holds frame k's displacement;
 /// the weights are one-hot per frame) and one group per marker track (one sphere node per
-/// point, translation animated). One animation named "gears" holds every channel, keyed at
-/// t = frame / fps. Node extras carry {"gears": {"role": "object"|"hand"|"markers", ...}};
-/// the scene extras carry {"gears": {"fps", "num_frames", "figures"}} and each object node
-/// its sparse contact track.
-/// Throws gears::Error on inconsistent tracks (lengths, indices, non-finite values).
+/// point, translation animated). A rig's joints are nodes under the root (rotations animated,
+/// and the root joint's translation), its skinned mesh a node of the scene's own (a skinned
+/// mesh is placed by its joints alone), with extras role "hand" and "rig": true. One animation
+/// named "gears" holds every channel, keyed at t = frame / fps. Node extras carry {"gears":
+/// {"role": "object"|"hand"|"markers", ...}}; the scene extras carry {"gears": {"fps",
+/// "num_frames", "figures"}} and each object node its sparse contact track. Throws gears::Error on
+/// inconsistent tracks (lengths, indices, non-finite values).
 void write_glb(const AnimatedScene& scene, const std::string& path,
                const GltfExportOptions& options = {});
 

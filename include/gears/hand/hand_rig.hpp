@@ -1,0 +1,27 @@
+/// @file
+/// @brief A sequence's hand as a skinned rig for glTF (`gears export --rig`): the joints and
+/// their rotations rather than every vertex of every frame, which animation tools edit.
+#pragma once
+
+#include <string>
+
+#include "gears/core/sequence.hpp"
+#include "gears/hand/hand_model.hpp"
+#include "gears/io/gltf_export.hpp"
+
+namespace gears {
+
+/// The hand of `seq` (its hand_betas, hand_orient, hand_pose and hand_transl) on `model` as a
+/// skinned rig: the shaped rest mesh and its 16 joints, the skinning weights cut to the four
+/// largest of each vertex and renormalised (glTF's four influences), and every frame's joint
+/// rotations and translation. Linear blend skinning cannot hold pose blend shapes; a model
+/// with them (MANO) poses a little differently, and so does a vertex with more than four
+/// joints: `rig_deviation` measures by how much. Throws gears::Error when `seq` has no hand
+/// pose or its shape has more components than the model.
+SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std::string& name);
+
+/// The largest distance (m) over frames and vertices between `rig`'s skinned vertices and the
+/// hand posed from `seq` by pose_hand.
+float rig_deviation(const SkinnedHandTrack& rig, const HandModel& model, const Sequence& seq);
+
+}  // namespace gears

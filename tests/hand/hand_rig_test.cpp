@@ -1,0 +1,108 @@
+/// @file
+/// @brief The hand as a skinned rig: its skinning reproduces pose_hand (exactly without pose
+/// blend shapes and with at most four joints per vertex; within a millimetre on the open hand),
+/// on both sides, and names what it lacks.
+#include "gears/hand/hand_rig.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "gears/core/error.hpp"
+#include "gears/hand/default_hand.hpp"
+#include "test_hand.hpp"
+
+namespace gears {
+namespace {
+
+/// T frames of a hand closing from flat to a grasp-like bend (about 1 rad on the flexion
+/// axes), turning and moving, with a shape.
+Sequence closing_hand(int T, int num_betas, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> n(0.0f, 0.25f);
+  Sequence s;
+  s.fps = 30;
+  s.hand_betas = Eigen::VectorXf::Constant(num_betas, 0.5f);
+  s.hand_orient.resize(T, 3);
+  s.hand_pose.resize(T, 45);
+  s.hand_transl.resize(T, 3);
+  Eigen::VectorXf bend(45);
+  for (int i = 0; i < 45; ++i) bend[i] = n(rng) + (i % 3 == 2 ? 1.0f : 0.0f);
+  for (int t = 0; t < T; ++t) {
+    const float a = static_cast<float>(t) / static_cast<float>(T - 1);
+    s.hand_orient.row(t) << 0.3f * a, -0.5f * a, 1.0f + a;
+    s.hand_pose.row(t) = a * bend.transpose();
+    s.hand_transl.row(t) << 0.1f * a, 0.2f, -0.05f * a;
+  }
+  return s;
+}
+
+int max_influences(const HandModel& m) {
+  int most = 0;
+  for (Eigen::Index v = 0; v < m.weights.rows(); ++v)
+    most = std::max(most, static_cast<int>((m.weights.row(v).array() > 0.0f).count()));
+  return most;
+}
+
+TEST(HandRig, SkinsAsPoseHandWithoutPoseBlendShapes) {
+  HandModel m = test::make_test_hand();
+  m.posedirs.setZero();
+  // Four joints at most per vertex, so that the rig's weights are the model's.
+  for (Eigen::Index v = 0; v < m.weights.rows(); ++v) {
+    Eigen::RowVectorXf w = m.weights.row(v);
+    for (int extra = static_cast<int>((w.array() > 0.0f).count()); extra > 4; --extra) {
+      Eigen::Index smallest = 0;
+      float s = 2.0f;
+      for (Eigen::Index j = 0; j < w.size(); ++j)
+        if (w[j] > 0.0f && w[j] < s) s = w[j], smallest = j;
+      w[smallest] = 0.0f;
+    }
+    m.weights.row(v) = w / w.sum();
+  }
+  const Sequence s = closing_hand(8, m.num_betas(), 1);
+  const SkinnedHandTrack rig = hand_rig(m, s, "hand");
+  EXPECT_EQ(rig.rest_joints.rows(), kNumSkinJoints);
+  EXPECT_EQ(rig.joint_names[4], std::string(kJointNames[4]));
+  EXPECT_LT(rig_deviation(rig, m, s), 2e-6f);  // float rounding only
+  // The pose matters: the last frame is far from the first.
+  EXPECT_GT((rig.skin(7) - rig.skin(0)).rowwise().norm().maxCoeff(), 0.05f);
+}
+
+TEST(HandRig, TheOpenHandWithinAMillimetre) {
+  for (const std::string side : {"right", "left"}) {
+    const HandModel m = load_hand_or_default("", side);
+    ASSERT_GT(max_influences(m), 4) << "the open hand's weights were cut to four: update this test";
+    const Sequence s = closing_hand(12, m.num_betas(), 2);
+    const SkinnedHandTrack rig = hand_rig(m, s, side);
+    // Renormalising the weight beyond each vertex's fourth joint (at most 1.5 %): the worst
+    // vertex of the worst frame is 0.73 mm off on this bend of about 1 rad per joint.
+    const float d = rig_deviation(rig, m, s);
+    EXPECT_LT(d, 1e-3f) << side;
+    EXPECT_GT(d, 0.0f) << side;  // it is an approximation, and the measure sees it
+    for (Eigen::Index v = 0; v < rig.joint_weights.rows(); ++v)
+      EXPECT_NEAR(rig.joint_weights.row(v).sum(), 1.0f, 1e-6f);
+  }
+}
+
+TEST(HandRig, PoseBlendShapesAreWhatItLacks) {
+  HandModel m = test::make_test_hand();
+  const Sequence s = closing_hand(6, m.num_betas(), 3);
+  const float with = rig_deviation(hand_rig(m, s, "hand"), m, s);
+  m.posedirs.setZero();
+  const float without = rig_deviation(hand_rig(m, s, "hand"), m, s);
+  EXPECT_GT(with, 2.0f * without + 1e-5f);
+}
+
+TEST(HandRig, NeedsTheHandsParameters) {
+  Sequence s;
+  s.verts = MatrixXfR::Zero(3, 30);
+  try {
+    hand_rig(test::make_test_hand(), s, "hand");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no hand pose"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace gears
