@@ -38,27 +38,15 @@ constexpr float kContactFade = 0.006f;
 /// Hand vertices per frame, #T by 3V: the sequence's `verts`, or the hand posed from its
 /// hand_* keys. Empty when the sequence has neither.
 MatrixXfR hand_vertices(const Sequence& seq, const HandModel& model, const std::string& where) {
-  const int T = seq.num_frames();
-  const int V = model.num_verts();
   if (seq.verts.rows() > 0) {
-    GEARS_CHECK(seq.verts.cols() == 3 * V, where, ": key 'verts' has ", seq.verts.cols() / 3,
-                " vertices per frame but the hand model has ", V,
-                "; pass --hand with the model that made these vertices");
+    GEARS_CHECK(seq.verts.cols() == 3 * model.num_verts(), where, ": key 'verts' has ",
+                seq.verts.cols() / 3, " vertices per frame but the hand model has ",
+                model.num_verts(), "; pass --hand with the model that made these vertices");
     return seq.verts;
   }
   if (!seq.has_hand_pose()) return {};
-  MatrixXfR out(T, 3 * V);
-  ProgressBar bar(T, "pose hand", "frames");
-  for (int t = 0; t < T; ++t) {
-    const PosedHand posed =
-        pose_hand(model, make_hand_pose(seq.hand_betas, seq.hand_orient.row(t).transpose(),
-                                        seq.hand_pose.row(t).transpose(),
-                                        seq.hand_transl.row(t).transpose()));
-    out.row(t) = Eigen::Map<const Eigen::RowVectorXf>(posed.verts.data(), 3 * V);
-    bar.tick();
-  }
-  bar.finish();
-  return out;
+  return pose_hand_motion(model, seq.hand_betas, seq.hand_orient, seq.hand_pose, seq.hand_transl)
+      .verts;
 }
 
 std::vector<RigidTransform> object_poses(const Sequence& seq) {
@@ -157,7 +145,7 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
       rig.color = in.color;
       std::ostringstream note;
       note << "export: " << name << " as a rig of " << rig.rest_joints.rows() << " joints, within "
-           << rig_deviation(rig, m, *in.seq) * 1e3
+           << rig_deviation(rig, verts) * 1e3
            << " mm of the hand model's vertices (four joints per vertex"
            << (m.posedirs.cwiseAbs().maxCoeff() > 0 ? ", no pose blend shapes)" : ")");
       log_info(note.str());

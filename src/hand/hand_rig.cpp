@@ -38,11 +38,6 @@ void four_influences(const MatrixXfR& weights, SkinnedHandTrack& rig) {
   }
 }
 
-HandPose frame_pose(const Sequence& seq, int t) {
-  return make_hand_pose(seq.hand_betas, seq.hand_orient.row(t).transpose(),
-                        seq.hand_pose.row(t).transpose(), seq.hand_transl.row(t).transpose());
-}
-
 }  // namespace
 
 SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std::string& name) {
@@ -64,11 +59,15 @@ SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std
   return rig;
 }
 
-float rig_deviation(const SkinnedHandTrack& rig, const HandModel& model, const Sequence& seq) {
+float rig_deviation(const SkinnedHandTrack& rig, const MatrixXfR& verts) {
+  const auto V = rig.rest_vertices.rows();
+  GEARS_CHECK(verts.rows() == rig.num_frames() && verts.cols() == 3 * V,
+              "rig_deviation: ", verts.rows(), " by ", verts.cols(), " vertices for a rig of ",
+              rig.num_frames(), " frames and ", V, " vertices");
   float worst = 0.0f;
   for (int t = 0; t < rig.num_frames(); ++t) {
-    const PosedHand posed = pose_hand(model, frame_pose(seq, t));
-    worst = std::max(worst, (rig.skin(t) - posed.verts).rowwise().norm().maxCoeff());
+    const Points model = Eigen::Map<const Points>(verts.row(t).data(), V, 3);
+    worst = std::max(worst, (rig.skin(t) - model).rowwise().norm().maxCoeff());
   }
   return worst;
 }

@@ -10,6 +10,7 @@
 
 #include "gears/core/error.hpp"
 #include "gears/hand/default_hand.hpp"
+#include "gears/hand/pose_hand.hpp"
 #include "test_hand.hpp"
 
 namespace gears {
@@ -35,6 +36,12 @@ Sequence closing_hand(int T, int num_betas, unsigned seed) {
     s.hand_transl.row(t) << 0.1f * a, 0.2f, -0.05f * a;
   }
   return s;
+}
+
+/// The rig's distance to the hand model's own vertices over the sequence.
+float deviation(const SkinnedHandTrack& rig, const HandModel& m, const Sequence& s) {
+  return rig_deviation(
+      rig, pose_hand_motion(m, s.hand_betas, s.hand_orient, s.hand_pose, s.hand_transl).verts);
 }
 
 int max_influences(const HandModel& m) {
@@ -63,7 +70,7 @@ TEST(HandRig, SkinsAsPoseHandWithoutPoseBlendShapes) {
   const SkinnedHandTrack rig = hand_rig(m, s, "hand");
   EXPECT_EQ(rig.rest_joints.rows(), kNumSkinJoints);
   EXPECT_EQ(rig.joint_names[4], std::string(kJointNames[4]));
-  EXPECT_LT(rig_deviation(rig, m, s), 2e-6f);  // float rounding only
+  EXPECT_LT(deviation(rig, m, s), 2e-6f);  // float rounding only
   // The pose matters: the last frame is far from the first.
   EXPECT_GT((rig.skin(7) - rig.skin(0)).rowwise().norm().maxCoeff(), 0.05f);
 }
@@ -76,7 +83,7 @@ TEST(HandRig, TheOpenHandWithinAMillimetre) {
     const SkinnedHandTrack rig = hand_rig(m, s, side);
     // Renormalising the weight beyond each vertex's fourth joint (at most 1.5 %): the worst
     // vertex of the worst frame is 0.73 mm off on this bend of about 1 rad per joint.
-    const float d = rig_deviation(rig, m, s);
+    const float d = deviation(rig, m, s);
     EXPECT_LT(d, 1e-3f) << side;
     EXPECT_GT(d, 0.0f) << side;  // it is an approximation, and the measure sees it
     for (Eigen::Index v = 0; v < rig.joint_weights.rows(); ++v)
@@ -87,9 +94,9 @@ TEST(HandRig, TheOpenHandWithinAMillimetre) {
 TEST(HandRig, PoseBlendShapesAreWhatItLacks) {
   HandModel m = test::make_test_hand();
   const Sequence s = closing_hand(6, m.num_betas(), 3);
-  const float with = rig_deviation(hand_rig(m, s, "hand"), m, s);
+  const float with = deviation(hand_rig(m, s, "hand"), m, s);
   m.posedirs.setZero();
-  const float without = rig_deviation(hand_rig(m, s, "hand"), m, s);
+  const float without = deviation(hand_rig(m, s, "hand"), m, s);
   EXPECT_GT(with, 2.0f * without + 1e-5f);
 }
 

@@ -20,8 +20,8 @@ namespace gears {
 /// pose or its shape has more components than the model.
 SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std::string& name);
 
-/// The largest distance (m) over frames and vertices between `rig`'s skinned vertices and the
-/// hand posed from `seq` by pose_hand.
-float rig_deviation(const SkinnedHandTrack& rig, const HandModel& model, const Sequence& seq);
+/// The largest distance (m) over frames and vertices between `rig`'s skinned vertices and
+/// `verts` (#T by 3V), the hand model's own (pose_hand_motion of the same sequence).
+float rig_deviation(const SkinnedHandTrack& rig, const MatrixXfR& verts);
 
 }  // namespace gears
