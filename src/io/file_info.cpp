@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "gears/core/error.hpp"
@@ -167,6 +168,78 @@ std::string describe_json(const std::string& path) {
       if (s.size() <= 60) out << "  " << s;
     }
     out << '\n';
+  }
+  return out.str();
+}
+
+namespace {
+
+/// The JSON chunk of a binary glTF (the GLB header, then the chunk: length, "JSON", text).
+nlohmann::json glb_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  GEARS_CHECK(in.good(), path, ": cannot open");
+  std::uint32_t head[5] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof(head));
+  GEARS_CHECK(in.good() && head[0] == 0x46546C67u && head[4] == 0x4E4F534Au, path,
+              ": not a binary glTF (.glb); no glTF header and JSON chunk");
+  std::string text(head[3], '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  GEARS_CHECK(in.good(), path, ": the glTF's JSON chunk is cut short; the file is damaged");
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  GEARS_CHECK(j.is_object(), path, ": the glTF's JSON chunk does not parse; the file is damaged");
+  return j;
+}
+
+/// The vertex count of a node's mesh (its first primitive's POSITION), or 0.
+long mesh_vertices(const nlohmann::json& doc, const nlohmann::json& node) {
+  if (!node.contains("mesh")) return 0;
+  const auto& prim = doc["meshes"][node["mesh"].get<size_t>()]["primitives"][0];
+  return doc["accessors"][prim["attributes"]["POSITION"].get<size_t>()]["count"].get<long>();
+}
+
+}  // namespace
+
+std::string describe_gears_glb(const std::string& path) {
+  const nlohmann::json doc = glb_json(path);
+  const nlohmann::json scenes = doc.value("scenes", nlohmann::json::array());
+  if (scenes.empty() || !scenes[0].contains("extras") || !scenes[0]["extras"].contains("gears"))
+    return "";
+  const nlohmann::json& g = scenes[0]["extras"]["gears"];
+  const int T = g.value("num_frames", 0);
+  const double fps = g.value("fps", 30.0);
+  std::ostringstream out;
+  out << path << ": gears animation (binary glTF, " << megabytes(std::filesystem::file_size(path))
+      << " MB), " << T << " frames at " << number(fps) << " fps ("
+      << number(T > 0 ? (T - 1) / fps : 0.0) << " s)\n";
+  const nlohmann::json nodes = doc.value("nodes", nlohmann::json::array());
+  for (const auto& node : nodes) {
+    if (!node.contains("extras") || !node["extras"].contains("gears")) continue;
+    const nlohmann::json& e = node["extras"]["gears"];
+    const std::string role = e.value("role", ""), name = e.value("name", "");
+    if (role == "object") {
+      out << "  object   " << name << ": " << mesh_vertices(doc, node) << " vertices"
+          << (e.contains("contact") ? ", contact per frame" : "") << "\n";
+    } else if (role == "hand" && e.value("rig", false)) {
+      const auto& skin = doc["skins"][node["skin"].get<size_t>()];
+      out << "  hand     " << name << ": a rig of " << skin["joints"].size() << " joints, "
+          << e.value("num_vertices", 0) << " vertices\n";
+    } else if (role == "hand") {
+      out << "  hand     " << name << ": " << e.value("num_vertices", 0)
+          << " vertices, a morph target per frame\n";
+    } else if (role == "markers") {
+      out << "  markers  " << name << ": " << e.value("count", 0) << " points\n";
+    }
+  }
+  const nlohmann::json figures = g.value("figures", nlohmann::json::object());
+  for (const auto& [figure, values] : figures.items()) {
+    double top = -1e300;
+    int at = -1;
+    for (size_t k = 0; k < values.size(); ++k)
+      if (values[k].is_number() && values[k].get<double>() > top)
+        top = values[k].get<double>(), at = static_cast<int>(k);
+    out << "  figure   " << figure;
+    if (at >= 0) out << ": largest " << number(top) << " at frame " << at;
+    out << "\n";
   }
   return out.str();
 }
