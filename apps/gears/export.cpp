@@ -17,9 +17,11 @@
 #include "gears/geometry/point_index.hpp"
 #include "gears/geometry/triangle_mesh.hpp"
 #include "gears/hand/default_hand.hpp"
+#include "gears/hand/hand_bvh.hpp"
 #include "gears/hand/hand_model.hpp"
 #include "gears/hand/hand_rig.hpp"
 #include "gears/hand/pose_hand.hpp"
+#include "gears/io/atomic_file.hpp"
 #include "gears/io/gltf_export.hpp"
 #include "gears/io/mesh_io.hpp"
 #include "gears/io/sequence_io.hpp"
@@ -195,6 +197,17 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
 
 namespace {
 
+/// `gears export SEQ.npz -o OUT.bvh`: the hand alone, as BVH motion capture.
+void export_bvh(const std::string& seq_path, const std::string& out, const std::string& hand) {
+  const Sequence seq = read_sequence(seq_path);
+  GEARS_CHECK(seq.has_hand_pose(), seq_path, ": no hand_orient/hand_pose/hand_transl keys; a ",
+              ".bvh needs the hand's parameters (export .glb for a sequence of vertices)");
+  const std::string text = hand_bvh(load_hand_or_default(hand, seq.side), seq);
+  write_file_atomic(out, text.data(), text.size());
+  std::cout << "export: wrote " << out << " (" << seq.num_frames() << " frames at " << seq.fps
+            << " fps, 16 joints and 5 fingertips, y up, cm)" << std::endl;
+}
+
 void add_export_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "export", "Write an animated binary glTF (.glb) of a sequence for the viewer or Blender");
@@ -202,7 +215,11 @@ void add_export_command(CLI::App& app) {
   static GlbExportOptions o;
   static bool no_joints = false, no_figures = false;
   cmd->add_option("SEQUENCE", seq_path, "sequence .npz (DESIGN §4)")->required();
-  cmd->add_option("-o,--output", out, ".glb to write")->required()->check(output_file({".glb"}));
+  cmd->add_option("-o,--output", out,
+                  ".glb to write (the object, the hand, joints and figures), or .bvh (the hand's "
+                  "skeleton and its rotations per frame: y up, centimetres, Z X Y Euler angles)")
+      ->required()
+      ->check(output_file({".glb", ".bvh"}));
   cmd->add_option("--hand", o.hand_path,
                   "hand model .npz (default: the open hand of the sequence's side)");
   cmd->add_option("--compare", o.compare_path,
@@ -221,6 +238,10 @@ void add_export_command(CLI::App& app) {
                 "per vertex) rather than every vertex of every frame: what Blender, Maya or a "
                 "game engine animate and edit; the hand model's pose blend shapes are left out");
   cmd->callback([] {
+    if (std::filesystem::path(out).extension() == ".bvh") {
+      export_bvh(seq_path, out, o.hand_path);
+      return;
+    }
     o.joints = !no_joints;
     o.figures = !no_figures;
     Sequence seq = read_sequence(seq_path);

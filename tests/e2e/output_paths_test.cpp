@@ -35,6 +35,7 @@ TEST(OutputPaths, AMissingFolderOrWrongExtensionStopsTheCommandBeforeAnyWork) {
       {"synthesize " + any + " -o OUT", "s.npz", "s.glb"},
       {"synthesize " + any + " -o '" + dir.file("s.npz") + "' --glb OUT", "s.glb", "s.gltf"},
       {"export " + any + " -o OUT", "e.glb", "e.gltf"},
+      {"export " + any + " -o OUT", "e.bvh", "e.fbx"},
       {"render '" + dir.file("x.glb") + "' -o OUT", "r.png", "r.jpg"},
       {"hand make -o OUT", "h.npz", "h.json"},
       {"hand fit " + any + " -o OUT", "f.npz", "f.obj"},

@@ -186,6 +186,15 @@ TEST_F(ViewerE2E, ARigPlaysInChromium) {
   export_and_view("--rig");
   EXPECT_NE(slurp(m_dir / "export.log").find("as a rig of 16 joints"), std::string::npos)
       << slurp(m_dir / "export.log");
+  // The same hand as BVH: the skeleton from the wrist, one line of channels per frame.
+  const fs::path bvh = m_dir / "clip.bvh";
+  ASSERT_EQ(run(std::string("'") + GEARS_CLI + "' export " + q(m_dir / "clip.npz") + " -o " +
+                q(bvh) + " > " + q(m_dir / "bvh.log") + " 2>&1"),
+            0)
+      << slurp(m_dir / "bvh.log");
+  const std::string text = slurp(bvh);
+  EXPECT_EQ(text.rfind("HIERARCHY\nROOT wrist\n", 0), 0u) << text.substr(0, 200);
+  EXPECT_NE(text.find("\nFrames: 20\nFrame Time: 0.03333333\n"), std::string::npos);
 }
 
 }  // namespace
