@@ -1,5 +1,6 @@
 #include "gears/hand/hand_bvh.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -23,11 +24,14 @@ Mat3d y_up() {
   return C;
 }
 
-/// Z, X, Y angles (degrees) with R = Rz(z) Rx(x) Ry(y); x in [−90°, 90°].
+/// Z, X, Y angles (degrees) with R = Rz(z) Rx(x) Ry(y); x in [−90°, 90°]. At x = ±90° (gimbal
+/// lock) only z ± y is defined: y = 0 there.
 Vec3d euler_zxy_degrees(const Mat3d& R) {
-  const double x = std::asin(std::clamp(R(2, 1), -1.0, 1.0));
-  const double y = std::atan2(-R(2, 0), R(2, 2));
-  const double z = std::atan2(-R(0, 1), R(1, 1));
+  const double s = std::clamp(R(2, 1), -1.0, 1.0);
+  const double x = std::asin(s);
+  const bool locked = std::abs(s) > 1.0 - 1e-12;
+  const double y = locked ? 0.0 : std::atan2(-R(2, 0), R(2, 2));
+  const double z = locked ? std::atan2(R(1, 0), R(0, 0)) : std::atan2(-R(0, 1), R(1, 1));
   const double deg = 180.0 / M_PI;
   return Vec3d(z * deg, x * deg, y * deg);
 }

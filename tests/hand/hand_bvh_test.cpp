@@ -95,6 +95,36 @@ struct Bvh {
   }
 };
 
+/// The largest distance (cm) of the BVH's joints and of its end sites from pose_hand's joints
+/// and fingertips, over every frame.
+void bvh_error(const Bvh& bvh, const HandModel& m, const Sequence& s, double& worst_joint,
+               double& worst_tip) {
+  const int T = static_cast<int>(s.hand_pose.rows());
+  const HandMotion truth =
+      pose_hand_motion(m, s.hand_betas, s.hand_orient, s.hand_pose, s.hand_transl);
+  for (int t = 0; t < T; ++t) {
+    const std::vector<Vec3d> p = bvh.pose(t);
+    for (size_t i = 0; i < p.size(); ++i) {
+      // Which gears joint: a named joint, or the tip whose parent is this end site's.
+      int k = -1;
+      if (!bvh.joints[i].end_site) {
+        for (int n = 0; n < kNumSkinJoints; ++n)
+          if (bvh.joints[i].name == kJointNames[size_t(n)]) k = n;
+      } else {
+        const std::string& parent = bvh.joints[size_t(bvh.joints[i].parent)].name;
+        for (int n = kNumSkinJoints; n < kNumJoints; ++n)
+          if (kJointNames[size_t(kJointParents[size_t(n)])] == parent) k = n;
+      }
+      ASSERT_GE(k, 0) << bvh.joints[i].name;
+      const Vec3d z_up = truth.joints.block<1, 3>(t, 3 * k).transpose().cast<double>();
+      const Vec3d want(z_up.x() * 100, z_up.z() * 100, -z_up.y() * 100);  // y up, cm
+      const double d = (p[i] - want).norm();
+      (k < kNumSkinJoints ? worst_joint : worst_tip) =
+          std::max(k < kNumSkinJoints ? worst_joint : worst_tip, d);
+    }
+  }
+}
+
 TEST(HandBvh, ReadBackItPosesTheJointsAsPoseHand) {
   for (const std::string side : {"right", "left"}) {
     const HandModel m = load_hand_or_default("", side);
@@ -119,35 +149,30 @@ TEST(HandBvh, ReadBackItPosesTheJointsAsPoseHand) {
     EXPECT_EQ(bvh.joints[0].name, kJointNames[0]);
     EXPECT_EQ(bvh.joints[0].channels.size(), 6u);
 
-    const HandMotion truth =
-        pose_hand_motion(m, s.hand_betas, s.hand_orient, s.hand_pose, s.hand_transl);
     double worst_joint = 0, worst_tip = 0;
-    for (int t = 0; t < T; ++t) {
-      const std::vector<Vec3d> p = bvh.pose(t);
-      for (size_t i = 0; i < p.size(); ++i) {
-        // Which gears joint: a named joint, or the tip whose parent is this end site's.
-        int k = -1;
-        if (!bvh.joints[i].end_site) {
-          for (int n = 0; n < kNumSkinJoints; ++n)
-            if (bvh.joints[i].name == kJointNames[size_t(n)]) k = n;
-        } else {
-          const std::string& parent = bvh.joints[size_t(bvh.joints[i].parent)].name;
-          for (int n = kNumSkinJoints; n < kNumJoints; ++n)
-            if (kJointNames[size_t(kJointParents[size_t(n)])] == parent) k = n;
-        }
-        ASSERT_GE(k, 0) << bvh.joints[i].name;
-        const Vec3d z_up = truth.joints.block<1, 3>(t, 3 * k).transpose().cast<double>();
-        const Vec3d want(z_up.x() * 100, z_up.z() * 100, -z_up.y() * 100);  // y up, cm
-        const double d = (p[i] - want).norm();
-        (k < kNumSkinJoints ? worst_joint : worst_tip) =
-            std::max(k < kNumSkinJoints ? worst_joint : worst_tip, d);
-      }
-    }
+    bvh_error(bvh, m, s, worst_joint, worst_tip);
     EXPECT_LT(worst_joint, 1e-4) << side;  // cm: float rounding
     // A tip is a skinned vertex, partly weighted to the joint before; the end site rides
     // rigidly on the finger's last joint: 0.8 mm off at most on these bends.
     EXPECT_LT(worst_tip, 0.1) << side;
   }
+}
+
+TEST(HandBvh, AGimbalLockedWristStillPosesRight) {
+  // A wrist turned by ±90° about x is x = ±90° in BVH's Z X Y angles, where only z ± y is
+  // defined: the angles written there must still pose the hand. (Rounding leaves these
+  // rotations a hair off the singular one, so this does not reach hand_bvh's exact-lock branch.)
+  const HandModel m = load_hand_or_default("", "right");
+  Sequence s;
+  s.fps = 30;
+  s.hand_orient.resize(3, 3);
+  s.hand_orient << M_PI / 2, 0, 0, -M_PI / 2, 0, 0, M_PI / 2, 0.3f, 0;
+  s.hand_pose = MatrixXfR::Constant(3, 45, 0.2f);
+  s.hand_transl = Points::Zero(3, 3);
+  const Bvh bvh(hand_bvh(m, s));
+  double worst_joint = 0, worst_tip = 0;
+  bvh_error(bvh, m, s, worst_joint, worst_tip);
+  EXPECT_LT(worst_joint, 1e-3);  // cm
 }
 
 TEST(HandBvh, NeedsTheHandsParameters) {
