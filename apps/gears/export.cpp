@@ -239,6 +239,8 @@ void add_export_command(CLI::App& app) {
                 "game engine animate and edit; the hand model's pose blend shapes are left out");
   cmd->callback([] {
     if (std::filesystem::path(out).extension() == ".bvh") {
+      GEARS_CHECK(o.compare_path.empty(), "export: --compare needs a .glb; a .bvh holds one hand ",
+                  "(export the other sequence to a .bvh of its own)");
       export_bvh(seq_path, out, o.hand_path);
       return;
     }
