@@ -45,7 +45,9 @@ class ViewerE2E : public ::testing::Test {
     ASSERT_TRUE(fs::exists(m_viewer / "dist" / "index.html") &&
                 fs::exists(m_viewer / "node_modules" / "playwright-core"))
         << "the viewer is not built: run scripts/setup-viewer";
-    m_dir = fs::path(GEARS_BINARY_DIR) / "test-output" / "viewer_e2e";
+    // A folder per test: CTest runs the two tests of this fixture side by side.
+    m_dir = fs::path(GEARS_BINARY_DIR) / "test-output" / "viewer_e2e" /
+            ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::remove_all(m_dir);
     fs::create_directories(m_dir);
   }
