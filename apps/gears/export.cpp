@@ -133,13 +133,18 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
                       Rgba(0.9f, 0.25f, 0.2f, 1.0f)});
   }
 
-  std::vector<MatrixXfR> rig_vertices;  // each rig's vertices, for the figures
+  std::vector<double> pd;  // the figures, of the first hand exported
   const std::string first_name = fs::path(inputs[0].path).stem().string();
   for (const auto& in : inputs) {
     std::string name = fs::path(in.path).stem().string();
     if (&in != &inputs[0] && name == first_name) name += " (compare)";
     const HandModel m = in.seq->side == model.side ? model : model.mirrored();
     MatrixXfR verts = hand_vertices(*in.seq, m, in.path);
+    if (options.figures && pd.empty() && verts.rows() > 0) {
+      contact_figures(obj, verts, pd, obj.contact);
+      const auto max_pd = *std::max_element(pd.begin(), pd.end());
+      log_info("export: penetration depth max " + std::to_string(max_pd) + " mm");
+    }
     if (verts.rows() == 0) {
       log_warn(in.path + ": no 'verts' and no hand_* keys; exporting without this hand");
     } else if (options.rig && in.seq->has_hand_pose()) {
@@ -151,7 +156,6 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
            << " mm of the hand model's vertices (four joints per vertex"
            << (m.posedirs.cwiseAbs().maxCoeff() > 0 ? ", no pose blend shapes)" : ")");
       log_info(note.str());
-      rig_vertices.push_back(std::move(verts));
       scene.rigs.push_back(std::move(rig));
     } else {
       if (options.rig)
@@ -173,18 +177,7 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
     }
   }
 
-  // The figures are of the first input's hand, whichever way it is stored.
-  const bool first_is_rig = !scene.rigs.empty() && scene.rigs[0].name == first_name;
-  const MatrixXfR* first_hand = first_is_rig           ? &rig_vertices[0]
-                                : !scene.hands.empty() ? &scene.hands[0].vertices
-                                                       : nullptr;
-  if (options.figures && first_hand) {
-    std::vector<double> pd;
-    contact_figures(obj, *first_hand, pd, obj.contact);
-    scene.figures["penetration depth (mm)"] = pd;
-    const auto max_pd = *std::max_element(pd.begin(), pd.end());
-    log_info("export: penetration depth max " + std::to_string(max_pd) + " mm");
-  }
+  if (!pd.empty()) scene.figures["penetration depth (mm)"] = pd;
   scene.objects.push_back(std::move(obj));
 
   GltfExportOptions opt;

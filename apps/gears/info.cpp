@@ -70,13 +70,11 @@ void run_info(const std::string& path, const std::string& unit) {
       std::cout << describe_checkpoint(path);
       return;
     case FileKind::kMesh: {
-      if (std::filesystem::path(path).extension() == ".glb") {
-        // What gears export wrote: its clip, not every frame's meshes merged into one.
-        const std::string animation = describe_gears_glb(path);
-        if (!animation.empty()) {
-          std::cout << animation;
-          return;
-        }
+      // What gears export wrote: its clip, not every frame's meshes merged into one.
+      const std::string animation = describe_gears_glb(path);
+      if (!animation.empty()) {
+        std::cout << animation;
+        return;
       }
       const MeshData mesh = read_mesh(path, parse_length_unit(unit));
       std::cout << describe_mesh(path, mesh);

@@ -37,7 +37,6 @@ Vec3d euler_zxy_degrees(const Mat3d& R) {
 }
 
 struct Writer {
-  const SkinnedHandTrack& rig;
   const Points& rest;  ///< 21 rest joints (tips included)
   std::ostringstream out;
   std::vector<int> order;  ///< joints in the order their channels are written
@@ -78,7 +77,7 @@ std::string hand_bvh(const HandModel& model, const Sequence& seq) {
   const SkinnedHandTrack rig = hand_rig(model, seq, "hand");
   const Points rest = rest_skeleton(model, seq.hand_betas);
   GEARS_CHECK(seq.fps > 0, "hand_bvh: fps must be > 0, got ", seq.fps);
-  Writer w{rig, rest, {}, {}};
+  Writer w{rest, {}, {}};
   w.out << "HIERARCHY\n";
   w.joint(0, 0);
   const Mat3d C = y_up();

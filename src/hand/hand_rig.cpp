@@ -22,13 +22,13 @@ void four_influences(const MatrixXfR& weights, SkinnedHandTrack& rig) {
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(),
                      [&](int a, int b) { return weights(v, a) > weights(v, b); });
-    float sum = 0.0f;
-    for (int i = 0; i < 4; ++i) sum += std::max(0.0f, weights(v, order[size_t(i)]));
-    // (order is by weight, largest first: the positive ones come first)
-    GEARS_CHECK(sum > 0.0f, "hand_rig: vertex ", v, " has no skinning weight");
+    // Largest first, so the positive weights among the four come first.
     int used = 0;
+    float sum = 0.0f;
+    while (used < 4 && weights(v, order[size_t(used)]) > 0.0f)
+      sum += weights(v, order[size_t(used++)]);
+    GEARS_CHECK(used > 0, "hand_rig: vertex ", v, " has no skinning weight");
     float kept = 0.0f;
-    for (int i = 0; i < 4; ++i) used += weights(v, order[size_t(i)]) > 0.0f;
     for (int i = 0; i < 4; ++i) {
       const float w = i < used ? weights(v, order[size_t(i)]) / sum : 0.0f;
       rig.joint_ids(v, i) = i < used ? order[size_t(i)] : 0;

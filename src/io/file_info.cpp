@@ -200,6 +200,7 @@ long mesh_vertices(const nlohmann::json& doc, const nlohmann::json& node) {
 }  // namespace
 
 std::string describe_gears_glb(const std::string& path) {
+  if (lower_ext(path) != ".glb") return "";
   const nlohmann::json doc = glb_json(path);
   const nlohmann::json scenes = doc.value("scenes", nlohmann::json::array());
   if (scenes.empty() || !scenes[0].contains("extras") || !scenes[0]["extras"].contains("gears"))

@@ -31,8 +31,8 @@ std::string describe_checkpoint(const std::string& path);
 
 /// A .glb written by gears (gltf_export.hpp, `gears export`): frames and fps, each object, hand
 /// (morph targets or a rig, with its joints) and marker track, and the per-frame figures with
-/// their largest value and its frame. Empty for a .glb gears did not write (a plain mesh).
-/// Throws gears::Error for a file that is not a binary glTF.
+/// their largest value and its frame. Empty for a .glb gears did not write (a plain mesh) and
+/// for any other extension. Throws gears::Error for a .glb that is not a binary glTF.
 std::string describe_gears_glb(const std::string& path);
 
 /// Total triangle area in m² of #V by 3 vertices and #F by 3 faces.
