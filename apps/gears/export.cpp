@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "export_glb.hpp"
 #include "gears/core/error.hpp"
+#include "gears/core/format.hpp"
 #include "gears/core/log.hpp"
 #include "gears/core/progress.hpp"
 #include "gears/geometry/mesh_query.hpp"
@@ -143,7 +144,7 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
     if (options.figures && pd.empty() && verts.rows() > 0) {
       contact_figures(obj, verts, pd, obj.contact);
       const auto max_pd = *std::max_element(pd.begin(), pd.end());
-      log_info("export: penetration depth max " + std::to_string(max_pd) + " mm");
+      log_info("export: penetration depth max " + fixed(max_pd, 2) + " mm");
     }
     if (verts.rows() == 0) {
       log_warn(in.path + ": no 'verts' and no hand_* keys; exporting without this hand");

@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "gears/core/error.hpp"
+#include "gears/core/format.hpp"
 #include "gears/core/log.hpp"
 #include "gears/hand/fit_hand.hpp"
 #include "gears/hand/hand_model.hpp"
@@ -69,7 +70,7 @@ void add_hand_fit_command(CLI::App& hand) {
     npz.set_string("side", s);
     npz.save(output);  // atomic
     log_info("fitted " + std::to_string(T) + " frames in " + std::to_string(secs) +
-             " s: mean joint error " + std::to_string(1e3 * fit.mpjpe) + " mm; wrote " + output);
+             " s: mean joint error " + fixed(1e3 * fit.mpjpe, 2) + " mm; wrote " + output);
   });
 }
 

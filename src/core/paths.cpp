@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <filesystem>
 
@@ -34,6 +36,13 @@ std::string asset_path(const std::string& relative) {
   GEARS_CHECK(fs::exists(p), "asset '", relative, "' not found at ", p.string(),
               "; set GEARS_ASSETS to the gears assets folder");
   return p.string();
+}
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
 }
 
 }  // namespace gears

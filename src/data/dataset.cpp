@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "gears/core/error.hpp"
+#include "gears/core/format.hpp"
 #include "gears/core/log.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/io/json.hpp"
@@ -148,12 +149,6 @@ std::vector<SequenceWindow> Dataset::windows(const std::vector<int>& seqs, int l
 
 namespace {
 
-std::string fmt(double v, int prec) {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(prec) << v;
-  return o.str();
-}
-
 /// "mean 0.41, median 0.30, p95 1.20" of a list.
 std::string distribution(std::vector<double> v, int prec) {
   if (v.empty()) return "-";
@@ -161,8 +156,8 @@ std::string distribution(std::vector<double> v, int prec) {
   double sum = 0;
   for (double x : v) sum += x;
   auto q = [&](double p) { return v[static_cast<size_t>(p * static_cast<double>(v.size() - 1))]; };
-  return "mean " + fmt(sum / static_cast<double>(v.size()), prec) + ", median " +
-         fmt(q(0.5), prec) + ", p95 " + fmt(q(0.95), prec) + ", max " + fmt(v.back(), prec);
+  return "mean " + fixed(sum / static_cast<double>(v.size()), prec) + ", median " +
+         fixed(q(0.5), prec) + ", p95 " + fixed(q(0.95), prec) + ", max " + fixed(v.back(), prec);
 }
 
 }  // namespace
@@ -178,7 +173,8 @@ std::string describe_dataset(const std::string& dir) {
   o << "  shards        " << d.num_complete_shards() << " of " << d.num_shards() << " complete"
     << (d.complete() ? "" : " (run not finished)") << "\n";
   if (!d.right_hand().empty())
-    o << "  hand          " << d.right_hand() << ", " << d.left_hand() << "\n";
+    o << "  hand          " << d.right_hand() << (d.left_hand().empty() ? "" : ", " + d.left_hand())
+      << "\n";
   std::map<std::string, int> obj_count;
   for (const DatasetObject& ob : d.objects()) ++obj_count[ob.split];
   o << "  split         objects  sequences (right/left)  frames  windows 30/15\n";
@@ -208,7 +204,8 @@ std::string describe_dataset(const std::string& dir) {
     o << "  fingers       " << distribution(fingers, 2) << "\n";
     o << "  reach IV cm3  " << distribution(reach, 3) << "\n";
   }
-  if (j.contains("summary") && j["summary"].contains("rejected")) {
+  if (j.contains("summary") && j["summary"].contains("rejected") &&
+      !j["summary"]["rejected"].empty()) {
     o << "  rejected      ";
     bool first = true;
     for (const auto& [k, v] : j["summary"]["rejected"].items()) {

@@ -25,6 +25,7 @@
 #include "gears/data/object_mesh.hpp"
 #include "gears/hand/open_hand.hpp"
 #include "gears/io/json.hpp"
+#include "gears/io/mesh_io.hpp"
 #include "gears/io/sequence_io.hpp"
 
 namespace fs = std::filesystem;
@@ -70,12 +71,6 @@ std::string sanitize(const std::string& s) {
     o +=
         (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') ? c : '_';
   return o.empty() ? "object" : o;
-}
-
-bool is_mesh_file(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-  return e == ".obj" || e == ".ply" || e == ".stl" || e == ".off" || e == ".gltf" || e == ".glb";
 }
 
 /// Unique object names from relative mesh paths: the stem when unique, else the parent
@@ -166,7 +161,7 @@ std::vector<PlannedObject> plan_objects(const MakeDataOptions& o) {
                 " is neither a number nor a folder");
     std::vector<fs::path> rel;
     for (const auto& e : fs::recursive_directory_iterator(o.objects_dir))
-      if (e.is_regular_file() && is_mesh_file(e.path()))
+      if (e.is_regular_file() && is_mesh_file(e.path().string()))
         rel.push_back(fs::relative(e.path(), o.objects_dir));
     std::sort(rel.begin(), rel.end());
     GEARS_CHECK(!rel.empty(), "make-data: no mesh files (.obj .ply .stl .off .gltf .glb) in ",

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "gears/core/error.hpp"
+#include "gears/core/format.hpp"
 #include "gears/core/joints.hpp"
 #include "gears/io/atomic_file.hpp"
 #include "gears/io/json.hpp"
@@ -22,11 +23,9 @@ namespace gears {
 
 namespace {
 
-std::string fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "–";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
+// A figure of the tables: "–" where a method has none (no frames of that kind).
+std::string cell(double v, int digits) {
+  return std::isfinite(v) ? fixed(v, digits) : "–";
 }
 
 std::string csv_number(double v) {
@@ -198,10 +197,10 @@ std::string table_header() {
 
 std::string table_row(const std::string& label, const MetricSummary& s) {
   std::ostringstream o;
-  o << "| " << label << " | " << s.sequences << " | " << s.frames << " | " << fixed(s.mpjpe, 2)
-    << " | " << fixed(s.mpjpe_held, 2) << " | " << fixed(s.penetration_depth, 2) << " | "
-    << fixed(s.intersection_volume, 2) << " | " << fixed(s.contact_iou, 1) << " | "
-    << fixed(s.jitter, 2) << " | " << fixed(s.contact_ratio, 1) << " |\n";
+  o << "| " << label << " | " << s.sequences << " | " << s.frames << " | " << cell(s.mpjpe, 2)
+    << " | " << cell(s.mpjpe_held, 2) << " | " << cell(s.penetration_depth, 2) << " | "
+    << cell(s.intersection_volume, 2) << " | " << cell(s.contact_iou, 1) << " | "
+    << cell(s.jitter, 2) << " | " << cell(s.contact_ratio, 1) << " |\n";
   return o.str();
 }
 
@@ -222,7 +221,7 @@ std::string per_joint_markdown(const EvalReport& report) {
   o << "\n";
   for (size_t k = 0; k < kJointNames.size(); ++k) {
     o << "| " << kJointNames[k] << " |";
-    for (const MetricSummary* s : cols) o << " " << fixed(s->joint_error[k], 1) << " |";
+    for (const MetricSummary* s : cols) o << " " << cell(s->joint_error[k], 1) << " |";
     o << "\n";
   }
   return o.str();
@@ -257,13 +256,13 @@ std::string phases_markdown(const EvalReport& report) {
   o << "\n";
   for (const MetricSummary* s : rows) {
     o << "| " << s->method << " |";
-    for (int k = 0; k < kPhaseBins; ++k) o << " " << fixed(s->phase_mpjpe[k], 2) << " |";
+    for (int k = 0; k < kPhaseBins; ++k) o << " " << cell(s->phase_mpjpe[k], 2) << " |";
     o << "\n";
   }
   if (full && init) {
     o << "| *gears / JointInitNet alone* |";
     for (int k = 0; k < kPhaseBins; ++k)
-      o << " *" << fixed(full->phase_mpjpe[k] / init->phase_mpjpe[k], 3) << "* |";
+      o << " *" << cell(full->phase_mpjpe[k] / init->phase_mpjpe[k], 3) << "* |";
     o << "\n";
   }
   o << "| *frames* |";
@@ -279,9 +278,9 @@ std::string overall_table_markdown(const EvalReport& report) {
   o << table_header();
   for (const MetricSummary& s : report.overall) o << table_row(s.method, s);
   const PaperFigures p;
-  o << "| *GEARS, paper Table 1 — GRAB, not this data* | – | – | " << fixed(p.mpjpe, 2) << " | – | "
-    << fixed(p.penetration_depth, 2) << " | " << fixed(p.intersection_volume, 2) << " | "
-    << fixed(p.contact_iou, 1) << " | – | – |\n";
+  o << "| *GEARS, paper Table 1 — GRAB, not this data* | – | – | " << cell(p.mpjpe, 2) << " | – | "
+    << cell(p.penetration_depth, 2) << " | " << cell(p.intersection_volume, 2) << " | "
+    << cell(p.contact_iou, 1) << " | – | – |\n";
   return o.str();
 }
 
@@ -292,8 +291,8 @@ std::string report_markdown(const EvalReport& report) {
     << (report.known_shape ? "known (each clip's hand_betas given to every method)"
                            : "unknown (every method predicts the mean hand; fitting finds the "
                              "shape)")
-    << ". Voxel pitch " << fixed(report.options.voxel_pitch * 1e3, 1) << " mm, contact threshold "
-    << fixed(report.options.contact_threshold * 1e3, 1) << " mm, mesh metrics (PD, IV, C-IoU, "
+    << ". Voxel pitch " << cell(report.options.voxel_pitch * 1e3, 1) << " mm, contact threshold "
+    << cell(report.options.contact_threshold * 1e3, 1) << " mm, mesh metrics (PD, IV, C-IoU, "
     << "contact ratio) on "
     << (report.options.frame_step == 1
             ? std::string("every frame")
@@ -318,20 +317,20 @@ std::string report_markdown(const EvalReport& report) {
       << "The acceptance targets of gears' shipped model (its development's issue 6), for any "
          "model evaluated with these baselines.\n\n"
       << "| check | value | met |\n|---|---:|---|\n"
-      << "| MPJPE gears / JointInitNet alone ≤ 0.8 | " << fixed(r_init, 3) << " | "
+      << "| MPJPE gears / JointInitNet alone ≤ 0.8 | " << cell(r_init, 3) << " | "
       << check(r_init <= 0.8) << " |\n"
-      << "| MPJPE gears / relaxed hand ≤ 0.5 | " << fixed(r_relaxed, 3) << " | "
+      << "| MPJPE gears / relaxed hand ≤ 0.5 | " << cell(r_relaxed, 3) << " | "
       << check(r_relaxed <= 0.5) << " |\n"
       << "| (not a check) MPJPE held gears / JointInitNet alone | "
-      << fixed(full->mpjpe_held / init->mpjpe_held, 3) << " | – |\n"
-      << "| PD gears ≤ JointInitNet alone (mm) | " << fixed(full->penetration_depth, 2) << " vs "
-      << fixed(init->penetration_depth, 2) << " | "
+      << cell(full->mpjpe_held / init->mpjpe_held, 3) << " | – |\n"
+      << "| PD gears ≤ JointInitNet alone (mm) | " << cell(full->penetration_depth, 2) << " vs "
+      << cell(init->penetration_depth, 2) << " | "
       << check(full->penetration_depth <= init->penetration_depth) << " |\n"
-      << "| IV gears ≤ JointInitNet alone (cm³) | " << fixed(full->intersection_volume, 2) << " vs "
-      << fixed(init->intersection_volume, 2) << " | "
+      << "| IV gears ≤ JointInitNet alone (cm³) | " << cell(full->intersection_volume, 2) << " vs "
+      << cell(init->intersection_volume, 2) << " | "
       << check(full->intersection_volume <= init->intersection_volume) << " |\n"
-      << "| C-IoU gears > JointInitNet alone (%) | " << fixed(full->contact_iou, 1) << " vs "
-      << fixed(init->contact_iou, 1) << " | " << check(full->contact_iou > init->contact_iou)
+      << "| C-IoU gears > JointInitNet alone (%) | " << cell(full->contact_iou, 1) << " vs "
+      << cell(init->contact_iou, 1) << " | " << check(full->contact_iou > init->contact_iou)
       << " |\n\n";
   }
 

@@ -9,20 +9,15 @@
 #include <sstream>
 
 #include "gears/core/error.hpp"
+#include "gears/core/paths.hpp"
 #include "gears/io/json.hpp"
+#include "gears/io/mesh_io.hpp"
 #include "gears/io/npz.hpp"
 #include "zip_archive.hpp"
 
 namespace gears {
 
 namespace {
-
-std::string lower_ext(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
 
 std::string megabytes(std::uint64_t bytes) {
   char buf[32];
@@ -85,15 +80,12 @@ nlohmann::json json_object_in(const std::string& bytes) {
 }  // namespace
 
 FileKind file_kind(const std::string& path) {
-  const std::string ext = lower_ext(path);
+  const std::string ext = lower_extension(path);
   if (ext == ".npz") return FileKind::kNpz;
   if (ext == ".npy") return FileKind::kNpy;
   if (ext == ".json") return FileKind::kJson;
   if (ext == ".ckpt") return FileKind::kCheckpoint;
-  for (const char* m : {".obj", ".ply", ".stl", ".off", ".gltf", ".glb"}) {
-    if (ext == m) return FileKind::kMesh;
-  }
-  return FileKind::kUnknown;
+  return is_mesh_file(path) ? FileKind::kMesh : FileKind::kUnknown;
 }
 
 std::string describe_npz(const std::string& path) {
@@ -200,7 +192,7 @@ long mesh_vertices(const nlohmann::json& doc, const nlohmann::json& node) {
 }  // namespace
 
 std::string describe_gears_glb(const std::string& path) {
-  if (lower_ext(path) != ".glb") return "";
+  if (lower_extension(path) != ".glb") return "";
   const nlohmann::json doc = glb_json(path);
   const nlohmann::json scenes = doc.value("scenes", nlohmann::json::array());
   if (scenes.empty() || !scenes[0].contains("extras") || !scenes[0]["extras"].contains("gears"))

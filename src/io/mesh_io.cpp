@@ -17,6 +17,7 @@
 
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
+#include "gears/core/paths.hpp"
 #include "gears/io/atomic_file.hpp"
 
 namespace fs = std::filesystem;
@@ -42,13 +43,6 @@ uint32_t bits(float f) {
   uint32_t b;
   std::memcpy(&b, &f, 4);
   return b;
-}
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
 }
 
 void warn(MeshData* m, const std::string& msg) {
@@ -272,6 +266,14 @@ MeshData read_mesh(const std::string& path, LengthUnit unit) {
                  ") or convert the mesh to metres");
   }
   return m;
+}
+
+bool is_mesh_file(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  for (const char* m : {".obj", ".ply", ".stl", ".off", ".gltf", ".glb"}) {
+    if (ext == m) return true;
+  }
+  return false;
 }
 
 void write_mesh(const std::string& path, const Points& vertices, const Faces& faces) {

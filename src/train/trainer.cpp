@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "gears/core/error.hpp"
+#include "gears/core/format.hpp"
 #include "gears/core/joints.hpp"
 #include "gears/core/log.hpp"
 #include "gears/core/progress.hpp"
@@ -365,8 +366,8 @@ std::vector<EpochRecord> Trainer::run() {
     if (m_dist->is_main()) {
       const std::string val_text =
           v.windows == 0 ? "no validation clips (best.ckpt: the lowest training MPJPE)"
-                         : "val MPJPE " + std::to_string(1e3 * rec.val_mpjpe) + " mm (init " +
-                               std::to_string(1e3 * rec.val_init_mpjpe) + " mm)";
+                         : "val MPJPE " + fixed(1e3 * rec.val_mpjpe, 2) + " mm (init " +
+                               fixed(1e3 * rec.val_init_mpjpe, 2) + " mm)";
       log_info("epoch " + std::to_string(epoch) + ": loss " + std::to_string(rec.train_loss) +
                ", " + val_text + ", " + std::to_string(static_cast<int>(rec.windows_per_second)) +
                " windows/s (" +

@@ -15,6 +15,8 @@ TEST(FileInfo, KindsAreaAndSummaries) {
   EXPECT_EQ(file_kind("a/b.NPZ"), FileKind::kNpz);
   EXPECT_EQ(file_kind("x.npy"), FileKind::kNpy);
   EXPECT_EQ(file_kind("m.glb"), FileKind::kMesh);
+  EXPECT_EQ(file_kind("scan.STL"), FileKind::kMesh);
+  EXPECT_EQ(file_kind("scan.stl.bak"), FileKind::kUnknown);
   EXPECT_EQ(file_kind("c.json"), FileKind::kJson);
   EXPECT_EQ(file_kind("x.txt"), FileKind::kUnknown);
 

@@ -37,6 +37,9 @@ MeshData read_mesh(const std::string& path, LengthUnit unit = LengthUnit::kMetre
 /// Writes OBJ (ascii) or PLY (binary little-endian) by extension, atomically.
 /// #V by 3 vertices, #F by 3 faces. Throws gears::Error on another extension, NaN/Inf vertices
 /// or out-of-range indices.
+/// True for the extensions gears reads as meshes (.obj .ply .stl .off .gltf .glb, any case).
+bool is_mesh_file(const std::string& path);
+
 void write_mesh(const std::string& path, const Points& vertices, const Faces& faces);
 
 }  // namespace gears
