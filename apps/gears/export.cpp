@@ -153,7 +153,7 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
       rig.color = in.color;
       std::ostringstream note;
       note << "export: " << name << " as a rig of " << rig.rest_joints.rows() << " joints, within "
-           << rig_deviation(rig, verts) * 1e3
+           << fixed(rig_deviation(rig, verts) * 1e3, 2)
            << " mm of the hand model's vertices (four joints per vertex"
            << (m.posedirs.cwiseAbs().maxCoeff() > 0 ? ", no pose blend shapes)" : ")");
       log_info(note.str());

@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "gears/core/error.hpp"
 #include "gears/hand/default_hand.hpp"
@@ -81,8 +84,9 @@ TEST(HandRig, TheOpenHandWithinAMillimetre) {
     ASSERT_GT(max_influences(m), 4) << "the open hand's weights were cut to four: update this test";
     const Sequence s = closing_hand(12, m.num_betas(), 2);
     const SkinnedHandTrack rig = hand_rig(m, s, side);
-    // Renormalising the weight beyond each vertex's fourth joint (at most 1.5 %): the worst
-    // vertex of the worst frame is 0.73 mm off on this bend of about 1 rad per joint.
+    // Four joints per vertex where the model has up to seven: the worst vertex of the worst
+    // frame is 0.62 mm off on this bend of about 1 rad per joint (0.73 mm with the model's
+    // four largest weights renormalised, before the refit).
     const float d = deviation(rig, m, s);
     EXPECT_LT(d, 1e-3f) << side;
     EXPECT_GT(d, 0.0f) << side;  // it is an approximation, and the measure sees it
@@ -108,6 +112,61 @@ TEST(HandRig, NeedsTheHandsParameters) {
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no hand pose"), std::string::npos) << e.what();
+  }
+}
+
+/// The rig's weights as plain truncation would have them: each vertex's four largest of the
+/// model's, renormalised (the joints are the same four the rig keeps).
+SkinnedHandTrack truncated(SkinnedHandTrack rig, const HandModel& m) {
+  for (Eigen::Index v = 0; v < rig.joint_weights.rows(); ++v) {
+    std::vector<std::pair<float, int>> w;
+    for (int j = 0; j < kNumSkinJoints; ++j) w.emplace_back(m.weights(v, j), j);
+    std::sort(w.begin(), w.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    float sum = 0.0f;
+    for (int i = 0; i < 4; ++i) sum += w[size_t(i)].first;
+    for (int i = 0; i < 4; ++i) {
+      rig.joint_ids(v, i) = w[size_t(i)].first > 0.0f ? w[size_t(i)].second : 0;
+      rig.joint_weights(v, i) = w[size_t(i)].first / sum;
+    }
+  }
+  return rig;
+}
+
+/// The mean distance (m) over frames and vertices between the rig and the model's hand.
+double mean_deviation(const SkinnedHandTrack& rig, const HandModel& m, const Sequence& s) {
+  const MatrixXfR verts =
+      pose_hand_motion(m, s.hand_betas, s.hand_orient, s.hand_pose, s.hand_transl).verts;
+  const auto V = rig.rest_vertices.rows();
+  double sum = 0.0;
+  for (int t = 0; t < rig.num_frames(); ++t)
+    sum +=
+        (rig.skin(t) - Eigen::Map<const Points>(verts.row(t).data(), V, 3)).rowwise().norm().sum();
+  return sum / static_cast<double>(rig.num_frames() * V);
+}
+
+TEST(HandRig, RefitWeightsBeatTruncation) {
+  for (const std::string side : {"right", "left"}) {
+    const HandModel m = load_hand_or_default("", side);
+    const Sequence clip = closing_hand(12, m.num_betas(), 2);
+    const SkinnedHandTrack rig = hand_rig(m, clip, side);
+    for (Eigen::Index v = 0; v < rig.joint_weights.rows(); ++v) {
+      EXPECT_NEAR(rig.joint_weights.row(v).sum(), 1.0f, 1e-6f);
+      EXPECT_GE(rig.joint_weights.row(v).minCoeff(), 0.0f);
+    }
+    // On the clip the weights were fitted to (measured: worst 0.62 against 0.73 mm, mean
+    // 3.3 against 5.0 µm) and on poses they never saw, the rig posed by another clip as an
+    // animator would (0.64–0.66 against 0.89–0.91 mm, mean 3.9–4.4 against 5.9–6.0 µm).
+    Sequence other = closing_hand(12, m.num_betas(), 9);
+    SkinnedHandTrack reposed = rig;
+    reposed.rotations.leftCols(3) = other.hand_orient;
+    reposed.rotations.rightCols(45) = other.hand_pose;
+    reposed.translation = other.hand_transl;
+    EXPECT_LT(deviation(rig, m, clip), 0.9f * deviation(truncated(rig, m), m, clip)) << side;
+    EXPECT_LT(deviation(reposed, m, other), 0.8f * deviation(truncated(reposed, m), m, other))
+        << side;
+    EXPECT_LT(mean_deviation(rig, m, clip), 0.8 * mean_deviation(truncated(rig, m), m, clip));
+    EXPECT_LT(mean_deviation(reposed, m, other),
+              0.8 * mean_deviation(truncated(reposed, m), m, other));
   }
 }
 

@@ -12,12 +12,14 @@
 namespace gears {
 
 /// The hand of `seq` (its hand_betas, hand_orient, hand_pose and hand_transl) on `model` as a
-/// skinned rig: the shaped rest mesh and its 16 joints, the skinning weights cut to the four
-/// largest of each vertex and renormalised (glTF's four influences), and every frame's joint
-/// rotations and translation. Linear blend skinning cannot hold pose blend shapes; a model
-/// with them (MANO) poses a little differently, and so does a vertex with more than four
-/// joints: `rig_deviation` measures by how much. Throws gears::Error when `seq` has no hand
-/// pose or its shape has more components than the model.
+/// skinned rig: the shaped rest mesh and its 16 joints, four joints per vertex (glTF's four
+/// influences), and every frame's joint rotations and translation. A vertex the model gives more
+/// than four joints gets the four, and their weights, that skin it closest to the model over the
+/// clip's poses and poses drawn within the joint limits (least squares, w ≥ 0, Σ w = 1). Linear
+/// blend skinning cannot hold pose blend shapes; a model with them (MANO) poses a little
+/// differently, and so does a vertex with more than four joints: `rig_deviation` measures by how
+/// much. Throws gears::Error when `seq` has no hand pose or its shape has more components than the
+/// model.
 SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std::string& name);
 
 /// The largest distance (m) over frames and vertices between `rig`'s skinned vertices and
