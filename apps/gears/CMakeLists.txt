@@ -9,7 +9,7 @@ gears_warnings(gears_main)
 # gears-light: the commands that need no LibTorch (launcher/program_for.hpp lists them), the same
 # sources as in gears-main. It links the hand module's Eigen half alone (src/hand/CMakeLists.txt),
 # so it starts in milliseconds: gears-main loads LibTorch first, about a second.
-set(light_srcs main.cpp commands.cpp export.cpp info.cpp render.cpp view.cpp hand.cpp
+set(light_srcs main.cpp commands.cpp export.cpp info.cpp render.cpp task.cpp view.cpp hand.cpp
     hand_make.cpp hand_pose.cpp)
 list(TRANSFORM light_srcs PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 add_executable(gears_light ${light_srcs})

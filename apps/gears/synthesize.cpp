@@ -79,7 +79,8 @@ void add_synthesize_command(CLI::App& app) {
   static SynthesizeArgs a;
   cmd->add_option("TASK", a.task,
                   "Sequence .npz or .json: trajectories, object mesh and optionally hand_betas "
-                  "(the hand's known shape)")
+                  "(the hand's known shape); or an animated .glb/.gltf scene, read as gears task "
+                  "reads it with its defaults")
       ->required();
   cmd->add_option("-o,--output", a.out,
                   "Output sequence .npz (joints, joints_init, hand parameters)")

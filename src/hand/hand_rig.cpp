@@ -203,6 +203,7 @@ SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std
               "hand_pose, hand_transl); a rig needs the hand's parameters, not its vertices");
   SkinnedHandTrack rig;
   rig.name = name;
+  rig.side = seq.side;
   rig.rest_vertices = shaped_vertices(model, seq.hand_betas);
   rig.faces = model.faces;
   rig.rest_joints = model.J_regressor * rig.rest_vertices;

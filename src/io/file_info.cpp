@@ -13,6 +13,7 @@
 #include "gears/io/json.hpp"
 #include "gears/io/mesh_io.hpp"
 #include "gears/io/npz.hpp"
+#include "gltf_document.hpp"
 #include "zip_archive.hpp"
 
 namespace gears {
@@ -166,22 +167,6 @@ std::string describe_json(const std::string& path) {
 
 namespace {
 
-/// The JSON chunk of a binary glTF (the GLB header, then the chunk: length, "JSON", text).
-nlohmann::json glb_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  GEARS_CHECK(in.good(), path, ": cannot open");
-  std::uint32_t head[5] = {};
-  in.read(reinterpret_cast<char*>(head), sizeof(head));
-  GEARS_CHECK(in.good() && head[0] == 0x46546C67u && head[4] == 0x4E4F534Au, path,
-              ": not a binary glTF (.glb); no glTF header and JSON chunk");
-  std::string text(head[3], '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  GEARS_CHECK(in.good(), path, ": the glTF's JSON chunk is cut short; the file is damaged");
-  nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  GEARS_CHECK(j.is_object(), path, ": the glTF's JSON chunk does not parse; the file is damaged");
-  return j;
-}
-
 /// The vertex count of a node's mesh (its first primitive's POSITION), or 0.
 long mesh_vertices(const nlohmann::json& doc, const nlohmann::json& node) {
   if (!node.contains("mesh")) return 0;
@@ -193,7 +178,7 @@ long mesh_vertices(const nlohmann::json& doc, const nlohmann::json& node) {
 
 std::string describe_gears_glb(const std::string& path) {
   if (lower_extension(path) != ".glb") return "";
-  const nlohmann::json doc = glb_json(path);
+  const nlohmann::json doc = gltf::read_document(path, /*with_buffers=*/false).json;
   const nlohmann::json scenes = doc.value("scenes", nlohmann::json::array());
   if (scenes.empty() || !scenes[0].contains("extras") || !scenes[0]["extras"].contains("gears"))
     return "";

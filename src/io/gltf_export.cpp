@@ -601,6 +601,7 @@ void write_glb(const AnimatedScene& scene, const std::string& path,
     ex["name"] = Value(rig.name);
     ex["num_vertices"] = Value(static_cast<int>(rig.rest_vertices.rows()));
     ex["rig"] = Value(true);
+    ex["side"] = Value(rig.side);
     node.extras = gears_extras(std::move(ex));
     skinned_mesh_nodes.push_back(add_node(node));
   }

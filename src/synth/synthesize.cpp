@@ -13,11 +13,13 @@
 
 #include "gears/core/error.hpp"
 #include "gears/core/log.hpp"
+#include "gears/core/paths.hpp"
 #include "gears/core/rotation.hpp"
 #include "gears/data/mirror.hpp"
 #include "gears/data/sequence_synthesis.hpp"
 #include "gears/geometry/mesh_query.hpp"
 #include "gears/hand/pose_hand.hpp"
+#include "gears/io/gltf_task.hpp"
 #include "gears/io/json.hpp"
 #include "gears/io/sequence_io.hpp"
 #include "gears/nn/sensing.hpp"
@@ -37,10 +39,9 @@ double since(Clock::time_point t0) {
 }  // namespace
 
 Sequence read_task(const std::string& path) {
-  if (fs::path(path).extension() != ".json") {
-    Sequence s = read_sequence(path);
-    return s;
-  }
+  const std::string ext = lower_extension(path);
+  if (ext == ".glb" || ext == ".gltf") return task_from_gltf(path);
+  if (ext != ".json") return read_sequence(path);
   const nlohmann::json j = load_json(path);
   auto rows = [&](const char* key) {
     GEARS_CHECK(j.contains(key) && j[key].is_array(), path, ": key '", key,

@@ -102,6 +102,58 @@ TEST_F(ExampleTask, TheReachTaskOfTheReadmeGraspsTheBottleWithEitherHand) {
   }
 }
 
+// The task a .glb gives back beside the JSON task it was synthesized from: the largest
+// difference of wrist_pos, wrist_orient (as rotations), obj_transl and obj_orient, and its side.
+const char* kTaskDifference = R"PY(
+import json, sys
+import numpy as np
+t = np.load(sys.argv[1]); j = json.load(open(sys.argv[2]))
+def R(aa):
+    a = np.linalg.norm(aa)
+    if a < 1e-12: return np.eye(3)
+    k = aa / a; K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+d = 0.0
+for key in ('wrist_pos', 'obj_transl'):
+    d = max(d, np.abs(t[key] - np.array(j[key])).max())
+for key in ('wrist_orient', 'obj_orient'):
+    for a, b in zip(t[key], np.array(j[key])):
+        d = max(d, np.abs(R(a) - R(b)).max())
+print('%d %.3g %s' % (len(t['wrist_pos']), d, str(t['side'])))
+)PY";
+
+TEST_F(ExampleTask, ARigExportedForAnAnimatorComesBackAsItsTask) {
+  // The animator's loop: synthesize, export the hand as a rig, edit the wrist and the object in
+  // Blender (not here), then gears task / gears synthesize on the edited .glb.
+  gears("grasp --kind bottle --size 0.2 --count 0 -o '" + file("bottle.npz") + "'");
+  reach_task(file("bottle.obj"), file("left.json"), "--side left");
+  gears("synthesize '" + file("left.json") + "' -o '" + file("first.npz") + "' --glb '" +
+        file("first.glb") + "' --rig");
+  const gears::test::CliRun task =
+      gears("task '" + file("first.glb") + "' -o '" + file("again.npz") + "'");
+  ASSERT_FALSE(HasFailure());
+  EXPECT_NE(task.out.find("gears synthesize"), std::string::npos) << task.out;
+  gears::test::write_text(file("diff.py"), kTaskDifference);
+  const gears::test::CliRun diff = run("/usr/bin/python3 '" + file("diff.py") + "' '" +
+                                       file("again.npz") + "' '" + file("left.json") + "'");
+  std::istringstream in(diff.out);
+  int frames = 0;
+  double largest = 1.0;
+  std::string side;
+  EXPECT_TRUE(in >> frames >> largest >> side) << diff.out;
+  EXPECT_EQ(frames, 60);
+  EXPECT_LT(largest, 1e-5);  // float rounding: the glTF stores floats
+  EXPECT_EQ(side, "left");   // the rig records it
+
+  // gears synthesize reads the .glb itself; the hand wraps the bottle again.
+  gears("synthesize '" + file("first.glb") + "' -o '" + file("second.npz") + "'");
+  const std::vector<double> d = tip_distances(kTipDistances, "'" + file("second.npz") + "'");
+  ASSERT_FALSE(HasFailure());
+  int near = 0;
+  for (int f = 0; f < 5; ++f) near += d[f] > -0.006 && d[f] < 0.025;
+  EXPECT_GE(near, 3) << ::testing::PrintToString(d);
+}
+
 // At the last frame, each fingertip's distance to the nearest vertex of the .obj mesh, moved by
 // the task's obj_transl (the scan is dense: 16k faces). Prints the five distances, in m.
 const char* kTipToScan = R"PY(

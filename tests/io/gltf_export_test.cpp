@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "gears/core/error.hpp"
+#include "gltf_test_scenes.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -23,17 +24,10 @@ using nlohmann::json;
 namespace gears {
 namespace {
 
-constexpr int kFrames = 12;
+using test::make_box;
+using test::make_rig;
 
-/// A unit-ish box centred at the origin (8 vertices, 12 outward triangles).
-void make_box(Points& v, Faces& f) {
-  v.resize(8, 3);
-  for (int i = 0; i < 8; ++i)
-    v.row(i) << ((i & 1) ? 0.05f : -0.05f), ((i & 2) ? 0.03f : -0.03f), ((i & 4) ? 0.02f : -0.02f);
-  f.resize(12, 3);
-  f << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1,
-      3, 5, 3, 7, 5;
-}
+constexpr int kFrames = 12;
 
 /// A small scene: a box moving and turning about z, a waving 4×4 grid as the "hand", three
 /// markers, a contact track and a figure.
@@ -87,38 +81,6 @@ AnimatedScene make_scene() {
   for (int k = 0; k < kFrames; ++k) pd[static_cast<size_t>(k)] = 0.5 * k;
   s.figures["penetration_depth_mm"] = pd;
   return s;
-}
-
-/// A rig of three joints in a chain along x (a finger: root near the origin, then 3 and 6 cm
-/// out) skinning a bar of vertices, bending and moving over the frames. Vertex i lies at
-/// x = 0.01 i with weights shared between two joints.
-SkinnedHandTrack make_rig() {
-  SkinnedHandTrack r;
-  r.name = "rig";
-  const int V = 9;
-  r.rest_vertices.resize(V, 3);
-  for (int i = 0; i < V; ++i) r.rest_vertices.row(i) << 0.01f * i, 0.004f * (i % 2), 0.002f;
-  r.faces.resize(V - 2, 3);
-  for (int i = 0; i + 2 < V; ++i) r.faces.row(i) << i, i + 1, i + 2;
-  r.rest_joints.resize(3, 3);
-  r.rest_joints << 0.001f, 0.003f, 0.002f, 0.03f, 0.001f, 0.004f, 0.06f, 0.002f, 0.0f;
-  r.parents = {-1, 0, 1};
-  r.joint_ids.resize(V, 4);
-  r.joint_weights.resize(V, 4);
-  for (int i = 0; i < V; ++i) {
-    const int a = std::min(i / 3, 2), b = (a + 1) % 3;
-    const float w = 0.5f + 0.05f * static_cast<float>(i % 3);
-    r.joint_ids.row(i) << a, b, 0, 0;  // unused influences name joint 0
-    r.joint_weights.row(i) << w, 1.0f - w, 0.0f, 0.0f;
-  }
-  r.rotations.resize(kFrames, 9);
-  r.translation.resize(kFrames, 3);
-  for (int k = 0; k < kFrames; ++k) {
-    const float a = 0.1f * static_cast<float>(k);
-    r.rotations.row(k) << 0.2f * a, 0.0f, a, 0.0f, 0.0f, 1.5f * a, 0.3f * a, 0.0f, 2.0f * a;
-    r.translation.row(k) << 0.01f * static_cast<float>(k), 0.02f, 0.1f;
-  }
-  return r;
 }
 
 /// Outputs stay in the build tree for inspection; every run overwrites them.

@@ -12,7 +12,7 @@ namespace gears::launcher {
 /// The top-level commands `gears-light` holds (apps/gears/CMakeLists.txt builds it from their
 /// files), and the `hand` subcommands it holds.
 inline bool is_light_command(const char* name) {
-  for (const char* light : {"export", "info", "render", "view"})
+  for (const char* light : {"export", "info", "render", "task", "view"})
     if (std::strcmp(name, light) == 0) return true;
   return false;
 }

@@ -52,10 +52,11 @@ struct SkinnedHandTrack {
   using Influences = Eigen::Matrix<int, Eigen::Dynamic, 4, Eigen::RowMajor>;
   using InfluenceWeights = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;
   std::string name = "hand";
-  Points rest_vertices;      ///< #V by 3: the hand at zero pose, metres
-  Faces faces;               ///< #F by 3
-  Points rest_joints;        ///< #J by 3: the joints at zero pose
-  std::vector<int> parents;  ///< #J: −1 for the root, joint 0; every parent < its child
+  std::string side = "right";  ///< the hand's side, recorded for gears task to read back
+  Points rest_vertices;        ///< #V by 3: the hand at zero pose, metres
+  Faces faces;                 ///< #F by 3
+  Points rest_joints;          ///< #J by 3: the joints at zero pose
+  std::vector<int> parents;    ///< #J: −1 for the root, joint 0; every parent < its child
   std::vector<std::string> joint_names;  ///< #J names, or empty (joint_0, joint_1, …)
   Influences joint_ids;                  ///< #V by 4 joints of each vertex (0 where unused)
   InfluenceWeights joint_weights;        ///< #V by 4, each row sums to 1; a joint weighs once

@@ -65,8 +65,9 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh, Checkpoint& 
                     const HandModel& hand, const SynthesisOptions& options = {},
                     SynthesisTimings* timings = nullptr);
 
-/// Reads a task: a sequence .npz, or a .json with the same keys (fps, side, obj_mesh,
-/// obj_transl, obj_orient, wrist_pos, wrist_orient as arrays of rows).
+/// Reads a task: a sequence .npz, a .json with the same keys (fps, side, obj_mesh,
+/// obj_transl, obj_orient, wrist_pos, wrist_orient as arrays of rows), or an animated .glb or
+/// .gltf scene (task_from_gltf with its default options).
 Sequence read_task(const std::string& path);
 /// The task's object in metres, after what `--mesh` and `--unit` of synthesize and bench do to
 /// the task: a non-empty `mesh` (a file) replaces the task's mesh, an embedded one too; a
