@@ -342,10 +342,15 @@ int find_wrist(const GltfScene& s, const std::string& name) {
   GEARS_CHECK(named.empty(), s.path(), ": ", named.size(), " nodes could be the wrist (",
               quoted_names(s, named), "); choose one with --wrist NODE");
   const nlohmann::json skins = s.json().value("skins", nlohmann::json::array());
+  bool morph_hand = false;  // a gears export without --rig: the hand is vertices, no joints
+  for (const nlohmann::json& node : s.nodes())
+    morph_hand |= gears_role(node) == "hand" && !node.contains("skin");
   GEARS_CHECK(skins.size() == 1 && !skins[0].value("joints", std::vector<int>{}).empty(), s.path(),
-              ": no node named 'wrist' and ", skins.size(),
-              " skins; name the node that carries the wrist with --wrist NODE (gears export "
-              "--rig writes one)");
+              ": no node named 'wrist' and ", skins.size(), " skins; ",
+              morph_hand ? "its hand is a morph target per frame, which has no wrist to read: "
+                           "export the sequence with gears export --rig"
+                         : "name the node that carries the wrist with --wrist NODE (gears "
+                           "export --rig writes one)");
   if (skins[0].contains("skeleton")) return skins[0]["skeleton"];
   const std::vector<int> joints = skins[0]["joints"];
   for (int j : joints) {

@@ -241,6 +241,15 @@ TEST(GltfTask, ErrorsNameTheNodesToChooseFrom) {
   write_glb(scene, dir.file("norig.glb"));
   e = error_of(dir.file("norig.glb"));
   EXPECT_NE(e.find("--wrist NODE"), std::string::npos) << e;
+  // A hand exported as morph targets (no --rig): export it again as a rig.
+  DeformingMeshTrack hand;
+  hand.name = "hand";
+  hand.faces = test::make_rig().faces;
+  hand.vertices = MatrixXfR::Zero(kFrames, 3 * test::make_rig().rest_vertices.rows());
+  scene.hands.push_back(hand);
+  write_glb(scene, dir.file("morph.glb"));
+  e = error_of(dir.file("morph.glb"));
+  EXPECT_NE(e.find("gears export --rig"), std::string::npos) << e;
 
   // One frame: no animation, no motion to read.
   scene = rig_scene();
