@@ -6,7 +6,7 @@
 #include "commands.hpp"
 #include "gears/core/format.hpp"
 #include "gears/core/log.hpp"
-#include "gears/io/gltf_task.hpp"
+#include "gears/hand/hand_rig.hpp"
 #include "gears/io/sequence_io.hpp"
 
 namespace gears::cli {

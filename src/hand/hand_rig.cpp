@@ -8,7 +8,12 @@
 #include <vector>
 
 #include "gears/core/error.hpp"
+#include "gears/core/format.hpp"
 #include "gears/core/joints.hpp"
+#include "gears/core/log.hpp"
+#include "gears/core/rotation.hpp"
+#include "gears/hand/default_hand.hpp"
+#include "gears/hand/ik.hpp"
 #include "gears/hand/pose_hand.hpp"
 
 namespace gears {
@@ -204,6 +209,7 @@ SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std
   SkinnedHandTrack rig;
   rig.name = name;
   rig.side = seq.side;
+  rig.betas = seq.hand_betas;
   rig.rest_vertices = shaped_vertices(model, seq.hand_betas);
   rig.faces = model.faces;
   rig.rest_joints = model.J_regressor * rig.rest_vertices;
@@ -217,6 +223,33 @@ SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std
   rig.rotations.rightCols(3 * (kNumSkinJoints - 1)) = seq.hand_pose;
   rig.translation = seq.hand_transl;
   return rig;
+}
+
+Sequence task_from_gltf(const std::string& path, const GltfTaskOptions& options) {
+  GltfTask read = read_gltf_task(path, options);
+  Sequence& task = read.task;
+  if (read.rig_joints.rows() == 0) return task;
+  const HandModel hand = load_hand_or_default("", task.side);
+  // The recorded shape, where it is the open hand's (a rig of another hand model records more
+  // coefficients: its knuckles are then fitted with the open hand's mean shape).
+  const bool open_shape = task.hand_betas.size() <= hand.num_betas();
+  const Points rest = rest_skeleton(hand, open_shape ? task.hand_betas : Eigen::VectorXf());
+  float worst = 0.0f;  // how far the rig's knuckles are from the open hand's, turned
+  for (int t = 0; t < task.num_frames(); ++t) {
+    const Points joints =
+        Eigen::Map<const Points>(read.rig_joints.row(t).data(), kNumSkinJoints, 3);
+    const Mat3d R = palm_rotation(joints, rest, t);
+    task.wrist_orient.row(t) = matrix_to_axis_angle(R).cast<float>().transpose();
+    for (int k : kKnuckleJoints)
+      worst = std::max(worst, (R.cast<float>() * (rest.row(k) - rest.row(0)).transpose() -
+                               (joints.row(k) - joints.row(0)).transpose())
+                                  .norm());
+  }
+  if (worst > 0.01f)
+    log_warn(path + ": the rig's knuckles are up to " + fixed(1e3 * worst, 1) +
+             " mm from the open hand's (a " + task.side +
+             " hand); is --side right? The wrist's orientation is their best fit");
+  return task;
 }
 
 float rig_deviation(const SkinnedHandTrack& rig, const MatrixXfR& verts) {

@@ -32,8 +32,16 @@ void check_input(const Points& joints, const Points& rest, int frame) {
   }
 }
 
-/// Kabsch: the rotation R minimising Σ ‖R a_i − b_i‖² over the wrist→knuckle bones.
-Mat3d kabsch(const Points& joints, const Points& rest, int frame) {
+Mat4 frame_of(const Mat3d& R, const Vec3& t) {
+  Mat4 T = Mat4::Identity();
+  T.topLeftCorner<3, 3>() = R.cast<float>();
+  T.topRightCorner<3, 1>() = t;
+  return T;
+}
+
+}  // namespace
+
+Mat3d palm_rotation(const Points& joints, const Points& rest, int frame) {
   Mat3d H = Mat3d::Zero();
   for (int k : kKnuckleJoints) {
     const Vec3d a = (rest.row(k) - rest.row(0)).transpose().cast<double>();
@@ -51,15 +59,6 @@ Mat3d kabsch(const Points& joints, const Points& rest, int frame) {
   return V * D * U.transpose();
 }
 
-Mat4 frame_of(const Mat3d& R, const Vec3& t) {
-  Mat4 T = Mat4::Identity();
-  T.topLeftCorner<3, 3>() = R.cast<float>();
-  T.topRightCorner<3, 1>() = t;
-  return T;
-}
-
-}  // namespace
-
 HandTheta IkResult::theta() const {
   HandTheta t;
   for (int k = 0; k < kNumSkinJoints; ++k)
@@ -71,7 +70,7 @@ IkResult solve_ik(const Points& joints, const Points& rest, int frame) {
   check_input(joints, rest, frame);
   IkResult out;
   std::array<Mat3d, kNumJoints> G;  // global rotation of each joint's frame
-  G[0] = kabsch(joints, rest, frame);
+  G[0] = palm_rotation(joints, rest, frame);
   out.rotations[0] = G[0].cast<float>();
   for (const auto& chain : kFingerChains) {
     // chain = wrist, three finger joints, tip: joint chain[i] rotates the bone to chain[i+1].

@@ -602,6 +602,12 @@ void write_glb(const AnimatedScene& scene, const std::string& path,
     ex["num_vertices"] = Value(static_cast<int>(rig.rest_vertices.rows()));
     ex["rig"] = Value(true);
     ex["side"] = Value(rig.side);
+    if (rig.betas.size() > 0) {  // tinygltf writes an empty array as null
+      Value::Array betas;
+      for (Eigen::Index i = 0; i < rig.betas.size(); ++i)
+        betas.emplace_back(static_cast<double>(rig.betas[i]));
+      ex["betas"] = Value(std::move(betas));
+    }
     node.extras = gears_extras(std::move(ex));
     skinned_mesh_nodes.push_back(add_node(node));
   }

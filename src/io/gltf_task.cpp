@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "gears/core/error.hpp"
+#include "gears/core/joints.hpp"
 #include "gears/core/log.hpp"
 #include "gears/core/paths.hpp"
 #include "gears/core/rotation.hpp"
@@ -364,7 +365,7 @@ int find_wrist(const GltfScene& s, const std::string& name) {
 }
 
 /// The object: --object, else the one node a gears export marks as an object, else the one
-/// node with a mesh that is not skinned, not a gears hand and not a gears marker.
+/// node with a mesh of its own that is not skinned, not a gears hand and not a gears marker.
 int find_object(const GltfScene& s, const std::string& name) {
   if (!name.empty()) return node_named(s, name, "--object");
   const nlohmann::json& nodes = s.nodes();
@@ -373,10 +374,15 @@ int find_object(const GltfScene& s, const std::string& name) {
   for (size_t n = 0; n < nodes.size(); ++n)
     if (gears_role(nodes[n]) == "markers")
       for (int c : nodes[n].value("children", std::vector<int>{})) marker.at(size_t(c)) = true;
+  // A mesh that several nodes share is an instance (gears' joint markers, after a tool drops
+  // the extras that mark them), not the object.
+  std::map<int, int> users;
+  for (const nlohmann::json& node : nodes)
+    if (node.contains("mesh")) ++users[node["mesh"].get<int>()];
   for (size_t n = 0; n < nodes.size(); ++n) {
     if (gears_role(nodes[n]) == "object") marked.push_back(int(n));
     if (nodes[n].contains("mesh") && !nodes[n].contains("skin") && gears_role(nodes[n]) != "hand" &&
-        !marker[n])
+        !marker[n] && users[nodes[n]["mesh"].get<int>()] == 1)
       meshes.push_back(int(n));
   }
   const std::vector<int>& found = marked.empty() ? meshes : marked;
@@ -433,8 +439,9 @@ void read_object_mesh(const GltfScene& s, int node, Points& verts, Faces& faces)
   faces = Eigen::Map<const Faces>(idx.data(), Eigen::Index(idx.size() / 3), 3);
 }
 
-/// The side a gears rig records on the skinned mesh whose skin holds `wrist`, or "right".
-std::string rig_side(const GltfScene& s, int wrist) {
+/// What a gears rig records on the skinned mesh whose skin holds `wrist` (gears extras:
+/// side, betas), or null.
+const nlohmann::json* rig_record(const GltfScene& s, int wrist) {
   const nlohmann::json skins = s.json().value("skins", nlohmann::json::array());
   for (const nlohmann::json& node : s.nodes()) {
     if (!node.contains("skin") || gears_role(node) != "hand") continue;
@@ -442,9 +449,29 @@ std::string rig_side(const GltfScene& s, int wrist) {
     if (k >= skins.size()) continue;
     const std::vector<int> joints = skins[k].value("joints", std::vector<int>{});
     if (std::find(joints.begin(), joints.end(), wrist) != joints.end())
-      return node["extras"]["gears"].value("side", std::string("right"));
+      return &node["extras"]["gears"];
   }
-  return "right";
+  return nullptr;
+}
+
+/// The 16 joint nodes of the gears rig whose wrist is `wrist` ("<hand> wrist" and its fellows
+/// "<hand> index1", …, MANO order), or none when any is missing.
+std::vector<int> gears_rig_joints(const GltfScene& s, int wrist) {
+  const std::string name = s.node_name(wrist);
+  const std::string suffix = kJointNames[0];
+  if (name.size() < suffix.size() ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return {};
+  const std::string prefix = name.substr(0, name.size() - suffix.size());
+  std::map<std::string, int> by_name;
+  for (size_t n = 0; n < s.nodes().size(); ++n) by_name.emplace(s.node_name(int(n)), int(n));
+  std::vector<int> joints;
+  for (int k = 0; k < kNumSkinJoints; ++k) {
+    const auto it = by_name.find(prefix + kJointNames[size_t(k)]);
+    if (it == by_name.end()) return {};
+    joints.push_back(it->second);
+  }
+  return joints;
 }
 
 /// A node's world frame at time t in gears' z-up world, split into a rotation, a translation
@@ -472,13 +499,14 @@ Frame frame_at(const GltfScene& s, int node, double t, const std::string& role) 
 
 }  // namespace
 
-Sequence task_from_gltf(const std::string& path, const GltfTaskOptions& options) {
+GltfTask read_gltf_task(const std::string& path, const GltfTaskOptions& options) {
   const GltfScene scene(path);
   GEARS_CHECK(options.side.empty() || options.side == "right" || options.side == "left",
               "--side must be right or left, not '", options.side, "'");
   GEARS_CHECK(scene.animated(), path,
               ": the scene has no animation; a task needs the wrist's (and the object's) motion");
   const int wrist = find_wrist(scene, options.wrist_node);
+  const std::vector<int> rig = gears_rig_joints(scene, wrist);
   const int object = find_object(scene, options.object_node);
   double fps = options.fps;
   if (fps <= 0) {
@@ -495,9 +523,17 @@ Sequence task_from_gltf(const std::string& path, const GltfTaskOptions& options)
   const double duration = scene.last_key() - scene.first_key();
   const int T = static_cast<int>(std::floor(duration * fps + 1e-6)) + 1;
 
-  Sequence task;
+  GltfTask out;
+  Sequence& task = out.task;
   task.fps = fps;
-  task.side = options.side.empty() ? rig_side(scene, wrist) : options.side;
+  const nlohmann::json* record = rig_record(scene, wrist);
+  task.side = !options.side.empty() ? options.side
+              : record              ? record->value("side", std::string("right"))
+                                    : "right";
+  if (record && record->contains("betas") && record->at("betas").is_array()) {
+    const std::vector<float> betas = record->at("betas").get<std::vector<float>>();
+    task.hand_betas = Eigen::Map<const Eigen::VectorXf>(betas.data(), Eigen::Index(betas.size()));
+  }
   read_object_mesh(scene, object, task.obj_verts, task.obj_faces);
   task.obj_transl.resize(T, 3);
   task.obj_orient.resize(T, 3);
@@ -520,10 +556,16 @@ Sequence task_from_gltf(const std::string& path, const GltfTaskOptions& options)
     task.obj_orient.row(k) = matrix_to_axis_angle(o.R).cast<float>().transpose();
     task.wrist_pos.row(k) = w.t.cast<float>().transpose();
     task.wrist_orient.row(k) = matrix_to_axis_angle(w.R).cast<float>().transpose();
+    if (!rig.empty()) {
+      if (k == 0) out.rig_joints.resize(T, 3 * kNumSkinJoints);
+      for (int j = 0; j < kNumSkinJoints; ++j)
+        out.rig_joints.block<1, 3>(k, 3 * j) =
+            frame_at(scene, rig[size_t(j)], t, "rig joint").t.cast<float>().transpose();
+    }
   }
   task.obj_verts = task.obj_verts * object_scale.cast<float>().asDiagonal();
   task.validate(path);
-  return task;
+  return out;
 }
 
 }  // namespace gears

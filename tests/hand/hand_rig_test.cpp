@@ -12,8 +12,11 @@
 #include <vector>
 
 #include "gears/core/error.hpp"
+#include "gears/core/rotation.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/hand/pose_hand.hpp"
+#include "gears/io/gltf_export.hpp"
+#include "gears/io/sequence_io.hpp"
 #include "test_hand.hpp"
 
 namespace gears {
@@ -168,6 +171,71 @@ TEST(HandRig, RefitWeightsBeatTruncation) {
     EXPECT_LT(mean_deviation(reposed, m, other),
               0.8 * mean_deviation(truncated(reposed, m), m, other));
   }
+}
+
+/// `seq`'s hand as gears export --rig writes it, beside a box that stays put.
+void write_rig_glb(const HandModel& m, const Sequence& seq, const std::string& path) {
+  AnimatedScene scene;
+  RigidMeshTrack box;
+  box.name = "box";
+  box.vertices = Points::Random(8, 3) * 0.05f;
+  box.faces.resize(1, 3);
+  box.faces << 0, 1, 2;
+  box.poses.assign(size_t(seq.hand_pose.rows()), RigidTransform::identity());
+  scene.objects.push_back(box);
+  scene.rigs.push_back(hand_rig(m, seq, "clip"));
+  write_glb(scene, path);
+}
+
+double angle_between(const Vec3& a, const Vec3& b) {
+  return geodesic_distance(axis_angle_to_matrix(a.cast<double>()),
+                           axis_angle_to_matrix(b.cast<double>()));
+}
+
+TEST(HandRig, ATaskFromItsGltfHasTheWristAndTheShape) {
+  for (const std::string side : {"right", "left"}) {
+    const HandModel m = load_hand_or_default("", side);
+    Sequence clip = closing_hand(10, m.num_betas(), 5);
+    clip.side = side;
+    const std::string path = ::testing::TempDir() + "/rig_task_" + side + ".glb";
+    write_rig_glb(m, clip, path);
+    const Sequence task = task_from_gltf(path);
+    EXPECT_EQ(task.side, side);
+    EXPECT_EQ(task.hand_betas, clip.hand_betas);  // recorded, so the palm fit has the shape
+    const Points rest = rest_skeleton(m, clip.hand_betas);
+    for (int t = 0; t < 10; ++t) {
+      EXPECT_LT(angle_between(task.wrist_orient.row(t), clip.hand_orient.row(t)), 1e-5) << t;
+      EXPECT_LT((task.wrist_pos.row(t) - rest.row(0) - clip.hand_transl.row(t)).norm(), 1e-6f);
+    }
+  }
+}
+
+TEST(HandRig, ATaskFromBlendersReexportOfARigKeepsTheWrist) {
+  // tests/hand/data: a 6-frame synthesized grasp exported with --rig, imported in Blender 3.4,
+  // moved 3 cm along x and exported again (tools/blender/reexport.py). Blender re-oriented the
+  // bones and dropped the extras (the side and the shape).
+  const std::string dir = std::string(GEARS_SOURCE_DIR) + "/tests/hand/data/";
+  const Sequence source = read_sequence(dir + "blender_reexport_source.npz");
+  const Sequence task = task_from_gltf(dir + "blender_reexport.glb");
+  const GltfTask raw = read_gltf_task(dir + "blender_reexport.glb");
+  ASSERT_EQ(task.num_frames(), source.num_frames());
+  EXPECT_EQ(task.hand_betas.size(), 0);
+  const Vec3 moved(0.03f, 0.0f, 0.0f);
+  for (int t = 0; t < task.num_frames(); ++t) {
+    EXPECT_LT(
+        (task.wrist_pos.row(t).transpose() - source.wrist_pos.row(t).transpose() - moved).norm(),
+        1e-5f)
+        << t;
+    EXPECT_LT(
+        (task.obj_transl.row(t).transpose() - source.obj_transl.row(t).transpose() - moved).norm(),
+        1e-5f)
+        << t;
+    // The palm fit with the mean shape (the source's is not: betas 1, −0.5, 0.3): measured
+    // 0.08°. The wrist node's own frame is a quarter turn off, Blender's bone axes.
+    EXPECT_LT(angle_between(task.wrist_orient.row(t), source.wrist_orient.row(t)), 0.005) << t;
+    EXPECT_GT(angle_between(raw.task.wrist_orient.row(t), source.wrist_orient.row(t)), 1.0) << t;
+  }
+  EXPECT_EQ(task.obj_verts.rows(), 8);
 }
 
 }  // namespace

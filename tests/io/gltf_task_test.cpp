@@ -1,5 +1,5 @@
 /// @file
-/// @brief task_from_gltf: a gears export read back into the task it came from, resampled at
+/// @brief read_gltf_task: a gears export read back into the task it came from, resampled at
 /// another rate, a hand-written .gltf (base64 buffer, cubic spline keys, a scaled object, y up),
 /// and the errors that name what to choose.
 #include "gears/io/gltf_task.hpp"
@@ -50,7 +50,7 @@ TEST(GltfTask, AGearsRigReadsBackAsItsTask) {
   test::ScratchDir dir;
   const AnimatedScene scene = rig_scene();
   write_glb(scene, dir.file("clip.glb"));
-  const Sequence task = task_from_gltf(dir.file("clip.glb"));
+  const Sequence task = read_gltf_task(dir.file("clip.glb")).task;
   const SkinnedHandTrack& rig = scene.rigs[0];
   ASSERT_EQ(task.num_frames(), kFrames);
   EXPECT_DOUBLE_EQ(task.fps, 30.0);
@@ -76,12 +76,12 @@ TEST(GltfTask, ResampledTheObjectAndTheWristInterpolateAsTheirKeysSay) {
   GltfExportOptions step;
   step.linear_hands = false;
   write_glb(scene, dir.file("step.glb"), step);  // the rig's keys STEP
-  const Sequence at30 = task_from_gltf(dir.file("linear.glb"));
+  const Sequence at30 = read_gltf_task(dir.file("linear.glb")).task;
   GltfTaskOptions o;
   o.fps = 60.0;
   o.side = "right";
-  const Sequence linear = task_from_gltf(dir.file("linear.glb"), o);
-  const Sequence stepped = task_from_gltf(dir.file("step.glb"), o);
+  const Sequence linear = read_gltf_task(dir.file("linear.glb"), o).task;
+  const Sequence stepped = read_gltf_task(dir.file("step.glb"), o).task;
   ASSERT_EQ(linear.num_frames(), 2 * kFrames - 1);
   EXPECT_EQ(linear.side, "right");  // the option wins over the rig's record
   auto midpoint = [](const Points& p, int k) -> Vec3 {
@@ -182,7 +182,7 @@ TEST(GltfTask, AHandWrittenGltfWithCubicKeysAndAScaledObject) {
   test::write_text(dir.file("scene.gltf"), j.dump());
   GltfTaskOptions o;
   o.fps = 4.0;
-  const Sequence task = task_from_gltf(dir.file("scene.gltf"), o);
+  const Sequence task = read_gltf_task(dir.file("scene.gltf"), o).task;
   ASSERT_EQ(task.num_frames(), 5);  // 0, 0.25, …, 1 s
   EXPECT_EQ(task.side, "right");
   // The scale is baked into the mesh, in the object's frame.
@@ -205,12 +205,12 @@ TEST(GltfTask, AHandWrittenGltfWithCubicKeysAndAScaledObject) {
   // The same file with the wrist and the object named: the same task.
   o.wrist_node = "wrist";
   o.object_node = "box";
-  EXPECT_EQ(task_from_gltf(dir.file("scene.gltf"), o).obj_transl, task.obj_transl);
+  EXPECT_EQ(read_gltf_task(dir.file("scene.gltf"), o).task.obj_transl, task.obj_transl);
 }
 
 std::string error_of(const std::string& path, const GltfTaskOptions& o = {}) {
   try {
-    task_from_gltf(path, o);
+    read_gltf_task(path, o);
   } catch (const Error& e) {
     return e.what();
   }

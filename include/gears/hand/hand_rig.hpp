@@ -8,6 +8,7 @@
 #include "gears/core/sequence.hpp"
 #include "gears/hand/hand_model.hpp"
 #include "gears/io/gltf_export.hpp"
+#include "gears/io/gltf_task.hpp"
 
 namespace gears {
 
@@ -21,6 +22,15 @@ namespace gears {
 /// much. Throws gears::Error when `seq` has no hand pose or its shape has more components than the
 /// model.
 SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std::string& name);
+
+/// The task of an animated glTF scene (read_gltf_task), with the wrist's orientation of a gears
+/// rig (joints named "<hand> wrist", "<hand> index1", …) the palm's rotation (palm_rotation,
+/// paper Eq. 3) from the open hand's rest skeleton of the task's side (and of the shape the rig
+/// records, else the mean) to where the rig's
+/// knuckles are, not the wrist node's frame: a tool that re-orients bones on import (Blender's
+/// glTF importer does) changes a joint's frame but not its place. Any other wrist node's frame
+/// is taken as it is.
+Sequence task_from_gltf(const std::string& path, const GltfTaskOptions& options = {});
 
 /// The largest distance (m) over frames and vertices between `rig`'s skinned vertices and
 /// `verts` (#T by 3V), the hand model's own (pose_hand_motion of the same sequence).

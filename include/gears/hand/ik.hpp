@@ -26,6 +26,11 @@ struct IkResult {
   HandTheta theta() const;
 };
 
+/// The global rotation of Eq. 3: the Kabsch rotation R minimising Σ ‖R a_i − b_i‖² over the
+/// wrist→knuckle bones, a_i of `rest`, b_i of `joints` (both at least 14 by 3, DESIGN §3 order:
+/// the 16 skinned joints suffice). Throws gears::Error when the bones are collinear.
+Mat3d palm_rotation(const Points& joints, const Points& rest, int frame = 0);
+
 /// Solves the IK of one frame. `joints`: 21 by 3 target joints (DESIGN §3 order); `rest`:
 /// 21 by 3 rest skeleton of the same hand (rest_skeleton(model, betas)). `frame` only names
 /// the frame in error messages. Throws gears::Error naming the joint and frame for a

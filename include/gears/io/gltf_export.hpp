@@ -53,6 +53,7 @@ struct SkinnedHandTrack {
   using InfluenceWeights = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;
   std::string name = "hand";
   std::string side = "right";  ///< the hand's side, recorded for gears task to read back
+  Eigen::VectorXf betas;       ///< the hand's shape (#S, or empty), recorded likewise
   Points rest_vertices;        ///< #V by 3: the hand at zero pose, metres
   Faces faces;                 ///< #F by 3
   Points rest_joints;          ///< #J by 3: the joints at zero pose

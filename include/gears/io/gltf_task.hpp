@@ -8,6 +8,7 @@
 #include <string>
 
 #include "gears/core/sequence.hpp"
+#include "gears/core/types.hpp"
 
 namespace gears {
 
@@ -24,11 +25,23 @@ struct GltfTaskOptions {
   double fps = 0.0;  ///< frames per second to sample at; 0: the scene's (gears'), else 30
 };
 
-/// The task of an animated .glb or .gltf: the scene's first animation sampled at `fps` from its
-/// first to its last key (STEP, LINEAR and CUBICSPLINE keys), glTF's y-up world turned into
-/// gears' z-up one ((x, y, z) ↦ (x, −z, y)), the object's mesh embedded (obj_verts, obj_faces) in
-/// the object node's frame with the node's constant scale baked in. Throws gears::Error naming
-/// the file and what is wrong (which node, which accessor, the candidates to choose from).
-Sequence task_from_gltf(const std::string& path, const GltfTaskOptions& options = {});
+/// What an animated .glb or .gltf holds for a task.
+struct GltfTask {
+  /// The scene's first animation sampled at `fps` from its first to its last key (STEP, LINEAR
+  /// and CUBICSPLINE keys), glTF's y-up world turned into gears' z-up one ((x, y, z) ↦
+  /// (x, −z, y)), the object's mesh embedded (obj_verts, obj_faces) in the object node's frame
+  /// with the node's constant scale baked in, the wrist's orientation the wrist node's frame;
+  /// hand_betas the shape a gears rig records (a tool may drop it with the rest of the extras).
+  Sequence task;
+  /// #T by 48 when the wrist is a joint of a gears rig (nodes "<hand> wrist", "<hand> index1",
+  /// …, as gears export --rig names them): the 16 joints' world positions, MANO order. Else
+  /// empty. A tool may re-orient a rig's bones on import (Blender does) but keeps where they are.
+  MatrixXfR rig_joints;
+};
+
+/// Reads `path`. Throws gears::Error naming the file and what is wrong (which node, which
+/// accessor, the candidates to choose from). hand_rig.hpp's task_from_gltf turns a rig's joints
+/// into the wrist's orientation.
+GltfTask read_gltf_task(const std::string& path, const GltfTaskOptions& options = {});
 
 }  // namespace gears
