@@ -69,7 +69,7 @@ void add_hand_fit_command(CLI::App& hand) {
     npz.set("joints", fit.joints, {T, kNumJoints, 3});
     npz.set_string("side", s);
     npz.save(output);  // atomic
-    log_info("fitted " + std::to_string(T) + " frames in " + std::to_string(secs) +
+    log_info("fitted " + std::to_string(T) + " frames in " + fixed(secs, 1) +
              " s: mean joint error " + fixed(1e3 * fit.mpjpe, 2) + " mm; wrote " + output);
   });
 }

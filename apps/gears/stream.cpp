@@ -1,0 +1,144 @@
+/// @file
+/// @brief `gears stream --mesh OBJ`: live synthesis over a pipe (VR, teleoperation). Frames
+/// come in on stdin as JSON lines, finished hand poses go out on stdout as JSON lines, with the
+/// StreamingSynthesizer's bounded look-ahead.
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "commands.hpp"
+#include "gears/core/error.hpp"
+#include "gears/core/log.hpp"
+#include "gears/geometry/triangle_mesh.hpp"
+#include "gears/hand/default_hand.hpp"
+#include "gears/io/mesh_io.hpp"
+#include "gears/synth/streaming.hpp"
+
+namespace gears::cli {
+
+namespace {
+
+struct StreamArgs {
+  std::string mesh, unit = "m", side = "right", model, hand;
+  double fps = 30.0;
+  bool no_fit = false;
+};
+
+/// Key `key` of an input line as 3 numbers, or `fallback` when the line leaves it out.
+Vec3d vec3(const nlohmann::json& line, const char* key, const Vec3d& fallback, long number) {
+  if (!line.contains(key)) return fallback;
+  const nlohmann::json& v = line[key];
+  GEARS_CHECK(
+      v.is_array() && v.size() == 3 && v[0].is_number() && v[1].is_number() && v[2].is_number(),
+      "stdin line ", number, ": key '", key, "' must be 3 numbers, got ", v.dump());
+  const Vec3d x(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+  GEARS_CHECK(x.allFinite(), "stdin line ", number, ": key '", key, "' is not finite");
+  return x;
+}
+
+/// Floats as JSON numbers of 7 significant digits (a float's), "0.08" rather than the double
+/// nearest to the float, "0.07999999821186066".
+nlohmann::json numbers(const float* v, Eigen::Index n) {
+  nlohmann::json out = nlohmann::json::array();
+  char buf[32];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::snprintf(buf, sizeof buf, "%.7g", static_cast<double>(v[i]));
+    out.push_back(std::strtod(buf, nullptr));
+  }
+  return out;
+}
+
+nlohmann::json row(const Eigen::Ref<const Eigen::RowVectorXf>& r) {
+  return numbers(r.data(), r.size());
+}
+
+/// One JSON line per finished frame: its index, 21 joints (DESIGN §3 order, metres) and, when
+/// fitting, the hand's parameters (DESIGN §4 keys).
+void write_frames(const Sequence& s, int first) {
+  for (int t = 0; t < s.num_frames(); ++t) {
+    nlohmann::json out = {{"frame", first + t}};
+    nlohmann::json joints = nlohmann::json::array();
+    for (int j = 0; j < kNumJoints; ++j) joints.push_back(row(s.joints.row(t).segment(3 * j, 3)));
+    out["joints"] = joints;
+    if (s.has_hand_pose()) {
+      out["hand_orient"] = row(s.hand_orient.row(t));
+      out["hand_pose"] = row(s.hand_pose.row(t));
+      out["hand_transl"] = row(s.hand_transl.row(t));
+      out["hand_betas"] =
+          std::vector<float>(s.hand_betas.data(), s.hand_betas.data() + s.hand_betas.size());
+    }
+    std::cout << out.dump() << '\n';
+  }
+  std::cout.flush();  // live: the consumer reads each frame as soon as it is final
+}
+
+void run(const StreamArgs& a) {
+  const TriangleMesh mesh = TriangleMesh::load(a.mesh, parse_length_unit(a.unit));
+  Checkpoint ckpt = load_checkpoint(a.model.empty() ? shipped_model("stream") : a.model);
+  const HandModel hand = load_hand_or_default(a.hand, "right");
+  SynthesisOptions o;
+  o.fit = !a.no_fit;
+  StreamingSynthesizer synth(mesh, ckpt, hand, a.side, a.fps, o);
+  log_info("stream: reading frames from stdin; a frame is answered at most " +
+           std::to_string(synth.latency_frames()) + " frames after it arrives");
+  Vec3d object_pos = Vec3d::Zero(), object_orient = Vec3d::Zero();
+  std::string text;
+  long number = 0;
+  while (std::getline(std::cin, text)) {
+    ++number;
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const nlohmann::json line = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+    GEARS_CHECK(line.is_object(), "stdin line ", number,
+                ": not a JSON object; send one frame per line, e.g. {\"wrist_pos\": [x, y, z], "
+                "\"wrist_orient\": [ax, ay, az], \"obj_transl\": [...], \"obj_orient\": [...]}");
+    GEARS_CHECK(line.contains("wrist_pos") && line.contains("wrist_orient"), "stdin line ", number,
+                ": a frame needs 'wrist_pos' and 'wrist_orient'");
+    const Vec3d wrist_pos = vec3(line, "wrist_pos", Vec3d::Zero(), number);
+    const Vec3d wrist_orient = vec3(line, "wrist_orient", Vec3d::Zero(), number);
+    object_pos = vec3(line, "obj_transl", object_pos, number);  // kept from the last frame
+    object_orient = vec3(line, "obj_orient", object_orient, number);
+    const int first = synth.frames_out();
+    write_frames(synth.push(RigidTransform::from_axis_angle(wrist_orient, wrist_pos),
+                            RigidTransform::from_axis_angle(object_orient, object_pos)),
+                 first);
+  }
+  const int first = synth.frames_out();
+  write_frames(synth.finish(), first);
+  log_info("stream: " + std::to_string(synth.frames_out()) + " frames");
+}
+
+void add_stream_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "stream",
+      "Live synthesis over a pipe (VR, teleoperation): one frame per line on stdin as JSON "
+      "({\"wrist_pos\": [x, y, z], \"wrist_orient\": [ax, ay, az], \"obj_transl\": [...], "
+      "\"obj_orient\": [...]}, metres and axis-angle, z up; the object keys may be left out "
+      "while it keeps still), one finished frame per line on stdout ({\"frame\", \"joints\" "
+      "21x3, and hand_orient, hand_pose, hand_transl, hand_betas when fitting), each at most "
+      "latency frames after its input; end of input ends the stream");
+  static StreamArgs a;
+  cmd->add_option("--mesh", a.mesh, "the object's mesh, in its own frame")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--unit", a.unit, "length unit of the mesh file: m, cm or mm")
+      ->check(CLI::IsMember({"m", "cm", "mm"}))
+      ->capture_default_str();
+  cmd->add_option("--side", a.side, "the hand: right or left")
+      ->check(CLI::IsMember({"right", "left"}))
+      ->capture_default_str();
+  cmd->add_option("--fps", a.fps, "frames per second of the stream")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
+  cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
+  cmd->add_flag("--no-fit", a.no_fit, "Joints only: skip the hand fit of each finished chunk");
+  cmd->callback([] { run(a); });
+}
+
+}  // namespace
+
+GEARS_REGISTER_COMMAND("", "stream", add_stream_command);
+
+}  // namespace gears::cli
