@@ -14,6 +14,7 @@
 #include "gears/geometry/triangle_mesh.hpp"
 #include "gears/hand/default_hand.hpp"
 #include "gears/io/mesh_io.hpp"
+#include "gears/io/sequence_io.hpp"
 #include "gears/synth/streaming.hpp"
 
 namespace gears::cli {
@@ -21,7 +22,7 @@ namespace gears::cli {
 namespace {
 
 struct StreamArgs {
-  std::string mesh, unit = "m", side = "right", model, hand;
+  std::string mesh, unit = "m", side = "right", model, hand, record;
   double fps = 30.0;
   bool no_fit = false;
 };
@@ -84,6 +85,16 @@ void run(const StreamArgs& a) {
   log_info("stream: reading frames from stdin; a frame is answered at most " +
            std::to_string(synth.latency_frames()) + " frames after it arrives");
   Vec3d object_pos = Vec3d::Zero(), object_orient = Vec3d::Zero();
+  // The whole stream, for --record: the frames as they come out, the mesh by reference.
+  Sequence recorded;
+  recorded.fps = a.fps;
+  recorded.side = a.side;
+  recorded.obj_mesh = a.mesh;
+  recorded.obj_mesh_unit = a.unit;
+  auto answer = [&](const Sequence& frames, int first) {
+    write_frames(frames, first);
+    if (!a.record.empty()) append_frames(recorded, frames);
+  };
   std::string text;
   long number = 0;
   while (std::getline(std::cin, text)) {
@@ -100,13 +111,19 @@ void run(const StreamArgs& a) {
     object_pos = vec3(line, "obj_transl", object_pos, number);  // kept from the last frame
     object_orient = vec3(line, "obj_orient", object_orient, number);
     const int first = synth.frames_out();
-    write_frames(synth.push(RigidTransform::from_axis_angle(wrist_orient, wrist_pos),
-                            RigidTransform::from_axis_angle(object_orient, object_pos)),
-                 first);
+    answer(synth.push(RigidTransform::from_axis_angle(wrist_orient, wrist_pos),
+                      RigidTransform::from_axis_angle(object_orient, object_pos)),
+           first);
   }
   const int first = synth.frames_out();
-  write_frames(synth.finish(), first);
+  answer(synth.finish(), first);
   log_info("stream: " + std::to_string(synth.frames_out()) + " frames");
+  if (!a.record.empty()) {
+    recorded.obj_mesh = relative_mesh_path(a.mesh, a.record);
+    write_sequence(a.record, recorded);
+    log_info("stream: recorded the stream in " + a.record + " (gears export " + a.record +
+             " -o OUT.glb to look at it)");
+  }
 }
 
 void add_stream_command(CLI::App& app) {
@@ -134,6 +151,10 @@ void add_stream_command(CLI::App& app) {
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
   cmd->add_flag("--no-fit", a.no_fit, "Joints only: skip the hand fit of each finished chunk");
+  cmd->add_option("--record", a.record,
+                  "Also write the whole stream, inputs and results, as a sequence npz when it "
+                  "ends (for gears export, gears eval)")
+      ->check(output_file({".npz"}));
   cmd->callback([] { run(a); });
 }
 

@@ -1,7 +1,8 @@
 /// @file
 /// @brief `gears stream` end to end: a reach task's frames piped in as JSON lines come out as
 /// the offline synthesis's joints (fitting off), one line per frame; with fitting, the hand's
-/// parameters per frame; a bad line stops the stream naming the line and the key.
+/// parameters per frame, and --record keeps the stream; a bad line stops the stream naming the
+/// line and the key.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -89,9 +90,10 @@ TEST_F(Stream, PipedFramesComeOutAsTheOfflineSynthesis) {
 
 TEST_F(Stream, WithFittingEveryFrameHasTheHand) {
   gears("synthesize '" + file("task.json") + "' -o '" + file("offline.npz") + "' --no-fit");
-  gears::test::write_text(
-      file("out.jsonl"),
-      gears("stream --mesh '" + file("bottle.obj") + "' < '" + file("frames.jsonl") + "'").out);
+  gears::test::write_text(file("out.jsonl"),
+                          gears("stream --mesh '" + file("bottle.obj") + "' --record '" +
+                                file("rec.npz") + "' < '" + file("frames.jsonl") + "'")
+                              .out);
   ASSERT_FALSE(HasFailure());
   std::istringstream in(
       python(kCompare, "'" + file("out.jsonl") + "' '" + file("offline.npz") + "'").out);
@@ -102,6 +104,13 @@ TEST_F(Stream, WithFittingEveryFrameHasTheHand) {
   EXPECT_EQ(ordered, 1);
   EXPECT_EQ(hands, 1);
   EXPECT_LT(d, 0.02);  // fitted joints stay near the networks' (chunks fitted one by one)
+
+  // --record: the whole stream as a sequence, the lines' joints, which gears export can show.
+  std::istringstream rec(
+      python(kCompare, "'" + file("out.jsonl") + "' '" + file("rec.npz") + "'").out);
+  EXPECT_TRUE(rec >> lines >> ordered >> d >> hands);
+  EXPECT_LT(d, 1e-6);  // the lines have a float's 7 digits
+  gears("export '" + file("rec.npz") + "' -o '" + file("rec.glb") + "'");
 }
 
 TEST_F(Stream, ABadLineStopsTheStreamNamingIt) {

@@ -59,6 +59,12 @@ struct Sequence {
 /// hand_transl, joints, joints_init, verts), and without hand_betas unless `keep_shape`.
 Sequence task_of(const Sequence& clip, bool keep_shape = false);
 
+/// `more`'s frames after `seq`'s: every per-frame key (trajectories, hand parameters, joints,
+/// vertices) gets `more`'s rows; fps, side, the mesh and hand_betas stay `seq`'s. An empty `seq`
+/// (no frames) becomes `more`. Throws gears::Error when a key has frames in one and none in the
+/// other, or the widths differ (vertices of another hand).
+void append_frames(Sequence& seq, const Sequence& more);
+
 /// True for the unit names a mesh file may be given in: "m", "cm" or "mm" (obj_mesh_unit).
 bool is_mesh_unit(const std::string& unit);
 

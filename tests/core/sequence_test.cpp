@@ -1,0 +1,63 @@
+// append_frames: a sequence grown from pieces equals the whole, and mismatched pieces are refused.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "gears/core/error.hpp"
+#include "gears/core/sequence.hpp"
+
+namespace gears {
+namespace {
+
+/// T frames whose every per-frame key holds the frame index plus a key-specific offset.
+Sequence frames(int from, int T, bool hand) {
+  Sequence s;
+  s.fps = 24.0;
+  s.obj_mesh = "mug.obj";
+  auto fill = [&](auto& m, int cols, float offset) {
+    m.resize(T, cols);
+    for (int t = 0; t < T; ++t) m.row(t).setConstant(float(from + t) + offset);
+  };
+  fill(s.obj_transl, 3, 0.1f);
+  fill(s.obj_orient, 3, 0.2f);
+  fill(s.wrist_pos, 3, 0.3f);
+  fill(s.wrist_orient, 3, 0.4f);
+  fill(s.joints, 63, 0.5f);
+  if (hand) {
+    fill(s.hand_orient, 3, 0.6f);
+    fill(s.hand_pose, 45, 0.7f);
+    fill(s.hand_transl, 3, 0.8f);
+  }
+  return s;
+}
+
+TEST(Sequence, AppendedPiecesEqualTheWhole) {
+  const Sequence whole = frames(0, 7, true);
+  Sequence grown;
+  grown.fps = 24.0;
+  grown.obj_mesh = "mug.obj";
+  for (const auto& [from, T] : {std::pair{0, 3}, std::pair{3, 0}, std::pair{3, 4}})
+    append_frames(grown, frames(from, T, true));
+  ASSERT_EQ(grown.num_frames(), 7);
+  EXPECT_EQ(grown.obj_transl, whole.obj_transl);
+  EXPECT_EQ(grown.wrist_orient, whole.wrist_orient);
+  EXPECT_EQ(grown.joints, whole.joints);
+  EXPECT_EQ(grown.hand_pose, whole.hand_pose);
+  EXPECT_EQ(grown.hand_transl, whole.hand_transl);
+  EXPECT_EQ(grown.verts.rows(), 0);
+  EXPECT_EQ(grown.obj_mesh, "mug.obj");
+  EXPECT_DOUBLE_EQ(grown.fps, 24.0);
+}
+
+TEST(Sequence, AppendingAPieceWithoutTheHandIsRefused) {
+  Sequence s = frames(0, 3, true);
+  try {
+    append_frames(s, frames(3, 2, false));
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'hand_orient'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace gears
