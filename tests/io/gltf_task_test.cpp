@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -206,6 +207,18 @@ TEST(GltfTask, AHandWrittenGltfWithCubicKeysAndAScaledObject) {
   o.wrist_node = "wrist";
   o.object_node = "box";
   EXPECT_EQ(read_gltf_task(dir.file("scene.gltf"), o).task.obj_transl, task.obj_transl);
+  // The buffer in a file beside the .gltf instead of a data URI: the same task.
+  j["buffers"][0]["uri"] = "scene.bin";
+  test::write_text(dir.file("beside.gltf"), j.dump());
+  test::write_text(dir.file("scene.bin"), std::string(b.data.begin(), b.data.end()));
+  EXPECT_EQ(read_gltf_task(dir.file("beside.gltf"), o).task.wrist_orient, task.wrist_orient);
+  std::filesystem::remove(dir.file("scene.bin"));
+  try {
+    read_gltf_task(dir.file("beside.gltf"), o);
+    ADD_FAILURE() << "expected an error for the missing buffer file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
 }
 
 std::string error_of(const std::string& path, const GltfTaskOptions& o = {}) {
