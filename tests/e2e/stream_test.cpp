@@ -67,49 +67,52 @@ class Stream : public ::testing::Test {
   }
   std::string file(const std::string& name) const { return m_dir.file(name); }
 
+  /// gears stream ARGS on the task's frames, its stdout in out.jsonl; and the offline
+  /// synthesis (fitting off) in offline.npz to compare with.
+  void stream(const std::string& args) const {
+    gears("synthesize '" + file("task.json") + "' -o '" + file("offline.npz") + "' --no-fit");
+    gears::test::write_text(file("out.jsonl"), gears("stream --mesh '" + file("bottle.obj") + "' " +
+                                                     args + " < '" + file("frames.jsonl") + "'")
+                                                   .out);
+  }
+  struct Comparison {
+    int lines = 0;
+    bool ordered = false, hands = false;
+    double largest = 1.0;  ///< m
+  };
+  /// out.jsonl against the sequence `npz`.
+  Comparison compare(const std::string& npz) const {
+    std::istringstream in(python(kCompare, "'" + file("out.jsonl") + "' '" + file(npz) + "'").out);
+    Comparison c;
+    int ordered = 0, hands = 0;
+    EXPECT_TRUE(in >> c.lines >> ordered >> c.largest >> hands);
+    c.ordered = ordered == 1;
+    c.hands = hands == 1;
+    return c;
+  }
+
  private:
   gears::test::ScratchDir m_dir;
 };
 
 TEST_F(Stream, PipedFramesComeOutAsTheOfflineSynthesis) {
-  gears("synthesize '" + file("task.json") + "' -o '" + file("offline.npz") + "' --no-fit");
-  gears::test::write_text(file("out.jsonl"), gears("stream --mesh '" + file("bottle.obj") +
-                                                   "' --no-fit < '" + file("frames.jsonl") + "'")
-                                                 .out);
-  ASSERT_FALSE(HasFailure());
-  std::istringstream in(
-      python(kCompare, "'" + file("out.jsonl") + "' '" + file("offline.npz") + "'").out);
-  int lines = 0, ordered = 0, hands = 1;
-  double d = 1.0;
-  EXPECT_TRUE(in >> lines >> ordered >> d >> hands);
-  EXPECT_EQ(lines, 60);
-  EXPECT_EQ(ordered, 1);
-  EXPECT_LT(d, 1e-5);   // measured 7e-8: the same windows, blended alike
-  EXPECT_EQ(hands, 0);  // --no-fit: joints only
+  stream("--no-fit");
+  const Comparison c = compare("offline.npz");
+  EXPECT_EQ(c.lines, 60);
+  EXPECT_TRUE(c.ordered);
+  EXPECT_LT(c.largest, 1e-5);  // measured 7e-8: the same windows, blended alike
+  EXPECT_FALSE(c.hands);       // --no-fit: joints only
 }
 
 TEST_F(Stream, WithFittingEveryFrameHasTheHand) {
-  gears("synthesize '" + file("task.json") + "' -o '" + file("offline.npz") + "' --no-fit");
-  gears::test::write_text(file("out.jsonl"),
-                          gears("stream --mesh '" + file("bottle.obj") + "' --record '" +
-                                file("rec.npz") + "' < '" + file("frames.jsonl") + "'")
-                              .out);
-  ASSERT_FALSE(HasFailure());
-  std::istringstream in(
-      python(kCompare, "'" + file("out.jsonl") + "' '" + file("offline.npz") + "'").out);
-  int lines = 0, ordered = 0, hands = 0;
-  double d = 1.0;
-  EXPECT_TRUE(in >> lines >> ordered >> d >> hands);
-  EXPECT_EQ(lines, 60);
-  EXPECT_EQ(ordered, 1);
-  EXPECT_EQ(hands, 1);
-  EXPECT_LT(d, 0.02);  // fitted joints stay near the networks' (chunks fitted one by one)
-
+  stream("--record '" + file("rec.npz") + "'");
+  const Comparison c = compare("offline.npz");
+  EXPECT_EQ(c.lines, 60);
+  EXPECT_TRUE(c.ordered);
+  EXPECT_TRUE(c.hands);
+  EXPECT_LT(c.largest, 0.02);  // fitted joints stay near the networks' (chunks fitted alone)
   // --record: the whole stream as a sequence, the lines' joints, which gears export can show.
-  std::istringstream rec(
-      python(kCompare, "'" + file("out.jsonl") + "' '" + file("rec.npz") + "'").out);
-  EXPECT_TRUE(rec >> lines >> ordered >> d >> hands);
-  EXPECT_LT(d, 1e-6);  // the lines have a float's 7 digits
+  EXPECT_LT(compare("rec.npz").largest, 1e-6);  // the lines have a float's 7 digits
   gears("export '" + file("rec.npz") + "' -o '" + file("rec.glb") + "'");
 }
 

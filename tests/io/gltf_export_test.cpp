@@ -34,13 +34,8 @@ constexpr int kFrames = 12;
 AnimatedScene make_scene() {
   AnimatedScene s;
   s.fps = 30.0;
-  RigidMeshTrack obj;
-  obj.name = "box";
-  make_box(obj.vertices, obj.faces);
+  RigidMeshTrack obj = test::moving_box(kFrames, Vec3d(0, 0, 0.2), Vec3d(0.01, 0, 0));
   for (int k = 0; k < kFrames; ++k) {
-    RigidTransform p =
-        RigidTransform::from_axis_angle(Vec3d(0, 0, 0.2 * k), Vec3d(0.01 * k, 0, 0.1));
-    obj.poses.push_back(p);
     obj.contact.indices.push_back({k % 8, (k + 3) % 8});
     obj.contact.values.push_back({1.0f, 0.5f});
   }

@@ -29,12 +29,7 @@ constexpr int kFrames = 8;
 AnimatedScene rig_scene() {
   AnimatedScene s;
   s.fps = 30.0;
-  RigidMeshTrack obj;
-  obj.name = "box";
-  test::make_box(obj.vertices, obj.faces);
-  for (int k = 0; k < kFrames; ++k)
-    obj.poses.push_back(RigidTransform::from_axis_angle(Vec3d(0.1 * k, 0.05, 0.3 * k),
-                                                        Vec3d(0.01 * k, -0.02 * k, 0.1)));
+  const RigidMeshTrack obj = test::moving_box(kFrames, Vec3d(0.1, 0, 0.3), Vec3d(0.01, -0.02, 0));
   s.objects.push_back(obj);
   SkinnedHandTrack rig = test::make_rig(kFrames);
   rig.side = "left";

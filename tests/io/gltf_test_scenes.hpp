@@ -50,4 +50,15 @@ inline SkinnedHandTrack make_rig(int frames = 12) {
   return r;
 }
 
+/// The box of make_box as an object that turns by `turn` (axis-angle, rad) and moves by `step`
+/// (m) per frame from 10 cm up, over `frames` frames.
+inline RigidMeshTrack moving_box(int frames, const Vec3d& turn, const Vec3d& step) {
+  RigidMeshTrack obj;
+  obj.name = "box";
+  make_box(obj.vertices, obj.faces);
+  for (int k = 0; k < frames; ++k)
+    obj.poses.push_back(RigidTransform::from_axis_angle(k * turn, Vec3d(0, 0, 0.1) + k * step));
+  return obj;
+}
+
 }  // namespace gears::test
