@@ -55,11 +55,13 @@ nlohmann::json row(const Eigen::Ref<const Eigen::RowVectorXf>& r) {
   return numbers(r.data(), r.size());
 }
 
-/// One JSON line per finished frame: its index, 21 joints (DESIGN §3 order, metres) and, when
-/// fitting, the hand's parameters (DESIGN §4 keys).
-void write_frames(const Sequence& s, int first) {
+/// One JSON line per finished frame: its index, the input frame whose arrival made it final
+/// (`answered_at`, null for the frames the end of the stream finished), 21 joints (DESIGN §3
+/// order, metres) and, when fitting, the hand's parameters (DESIGN §4 keys).
+void write_frames(const Sequence& s, int first, int answered_at) {
   for (int t = 0; t < s.num_frames(); ++t) {
     nlohmann::json out = {{"frame", first + t}};
+    out["answered_at"] = answered_at >= 0 ? nlohmann::json(answered_at) : nlohmann::json();
     nlohmann::json joints = nlohmann::json::array();
     for (int j = 0; j < kNumJoints; ++j) joints.push_back(row(s.joints.row(t).segment(3 * j, 3)));
     out["joints"] = joints;
@@ -67,8 +69,7 @@ void write_frames(const Sequence& s, int first) {
       out["hand_orient"] = row(s.hand_orient.row(t));
       out["hand_pose"] = row(s.hand_pose.row(t));
       out["hand_transl"] = row(s.hand_transl.row(t));
-      out["hand_betas"] =
-          std::vector<float>(s.hand_betas.data(), s.hand_betas.data() + s.hand_betas.size());
+      out["hand_betas"] = numbers(s.hand_betas.data(), s.hand_betas.size());
     }
     std::cout << out.dump() << '\n';
   }
@@ -91,8 +92,8 @@ void run(const StreamArgs& a) {
   recorded.side = a.side;
   recorded.obj_mesh = a.mesh;
   recorded.obj_mesh_unit = a.unit;
-  auto answer = [&](const Sequence& frames, int first) {
-    write_frames(frames, first);
+  auto answer = [&](const Sequence& frames, int first, int answered_at) {
+    write_frames(frames, first, answered_at);
     if (!a.record.empty()) append_frames(recorded, frames);
   };
   std::string text;
@@ -113,10 +114,10 @@ void run(const StreamArgs& a) {
     const int first = synth.frames_out();
     answer(synth.push(RigidTransform::from_axis_angle(wrist_orient, wrist_pos),
                       RigidTransform::from_axis_angle(object_orient, object_pos)),
-           first);
+           first, synth.frames_in() - 1);
   }
   const int first = synth.frames_out();
-  answer(synth.finish(), first);
+  answer(synth.finish(), first, -1);
   log_info("stream: " + std::to_string(synth.frames_out()) + " frames");
   if (!a.record.empty()) {
     recorded.obj_mesh = relative_mesh_path(a.mesh, a.record);
@@ -134,7 +135,9 @@ void add_stream_command(CLI::App& app) {
       "\"obj_orient\": [...]}, metres and axis-angle, z up; the object keys may be left out "
       "while it keeps still), one finished frame per line on stdout ({\"frame\", \"joints\" "
       "21x3, and hand_orient, hand_pose, hand_transl, hand_betas when fitting), each at most "
-      "latency frames after its input; end of input ends the stream");
+      "latency frames after its input, with the input frame that made it final (answered_at); end "
+      "of "
+      "input ends the stream");
   static StreamArgs a;
   cmd->add_option("--mesh", a.mesh, "the object's mesh, in its own frame")
       ->required()

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
 #include <sstream>
 #include <string>
 
@@ -114,6 +115,22 @@ TEST_F(Stream, WithFittingEveryFrameHasTheHand) {
   // --record: the whole stream as a sequence, the lines' joints, which gears export can show.
   EXPECT_LT(compare("rec.npz").largest, 1e-6);  // the lines have a float's 7 digits
   gears("export '" + file("rec.npz") + "' -o '" + file("rec.glb") + "'");
+}
+
+TEST_F(Stream, ThePythonClientOfTheExamplesGetsEveryFrameWithinTheLatency) {
+  const gears::test::CliRun r =
+      run("/usr/bin/python3 '" +
+          (fs::path(GEARS_SOURCE_DIR) / "examples" / "stream_client.py").string() + "' '" +
+          file("task.json") + "' --gears '" + GEARS_CLI + "' --no-fit");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      r.out, m,
+      std::regex(
+          R"((\d+) frames answered while streaming \(the largest delay (\d+) frames\), (\d+) at the end)")))
+      << r.out;
+  EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[3]), 60);
+  EXPECT_GE(std::stoi(m[1]), 1);   // some frames come back before the input ends
+  EXPECT_LE(std::stoi(m[2]), 59);  // the latency gears promises (measured 58)
 }
 
 TEST_F(Stream, ABadLineStopsTheStreamNamingIt) {
