@@ -7,6 +7,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "gears/core/error.hpp"
@@ -24,6 +25,8 @@ namespace {
 struct StreamArgs {
   std::string mesh, unit = "m", side = "right", model, hand, record;
   double fps = 30.0;
+  int lookahead = 0;
+  std::vector<float> betas;
   bool no_fit = false;
 };
 
@@ -82,7 +85,11 @@ void run(const StreamArgs& a) {
   const HandModel hand = load_hand_or_default(a.hand, "right");
   SynthesisOptions o;
   o.fit = !a.no_fit;
-  StreamingSynthesizer synth(mesh, ckpt, hand, a.side, a.fps, o);
+  GEARS_CHECK(static_cast<int>(a.betas.size()) <= hand.num_betas(), "--betas has ", a.betas.size(),
+              " values but the hand model has ", hand.num_betas(), " shape components");
+  o.hand_betas =
+      Eigen::Map<const Eigen::VectorXf>(a.betas.data(), static_cast<Eigen::Index>(a.betas.size()));
+  StreamingSynthesizer synth(mesh, ckpt, hand, a.side, a.fps, o, a.lookahead);
   log_info("stream: reading frames from stdin; a frame is answered at most " +
            std::to_string(synth.latency_frames()) + " frames after it arrives");
   Vec3d object_pos = Vec3d::Zero(), object_orient = Vec3d::Zero();
@@ -154,6 +161,17 @@ void add_stream_command(CLI::App& app) {
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
   cmd->add_flag("--no-fit", a.no_fit, "Joints only: skip the hand fit of each finished chunk");
+  cmd->add_option("--betas", a.betas,
+                  "The hand's known shape (hand_betas, e.g. from a calibration), comma-separated; "
+                  "default: the mean hand, its shape fitted on the first chunk")
+      ->delimiter(',');
+  cmd->add_option("--lookahead", a.lookahead,
+                  "Future frames a window waits for, up to the trajectory features' reach (30 at "
+                  "30 fps); -1: all of them, which makes the stream equal offline synthesis but "
+                  "answers up to 59 frames late instead of 30 (tools/analysis/stream_lookahead.py "
+                  "measured no loss of accuracy at 0)")
+      ->check(CLI::Range(-1, 1000))
+      ->capture_default_str();
   cmd->add_option("--record", a.record,
                   "Also write the whole stream, inputs and results, as a sequence npz when it "
                   "ends (for gears export, gears eval)")

@@ -18,7 +18,7 @@ struct StreamingSynthesizer::Impl {
   SynthesisOptions options;
   synth_detail::Scene scene;
   std::string side;
-  int W = 0, S = 0, reach = 0;
+  int W = 0, S = 0, reach = 0, lookahead = 0;
   Trajectory wrist, object;    // scene frame, every frame pushed so far
   Points wrist_pos, wrist_aa;  // task frame, as pushed (for the output keys)
   Points obj_pos, obj_aa;      //
@@ -32,7 +32,7 @@ struct StreamingSynthesizer::Impl {
   SynthesisTimings times;
 
   Impl(const TriangleMesh& mesh, Checkpoint& c, const HandModel& hand, const std::string& s,
-       double fps, const SynthesisOptions& o)
+       double fps, const SynthesisOptions& o, int look)
       : ckpt(c),
         options(o),
         scene(
@@ -47,6 +47,9 @@ struct StreamingSynthesizer::Impl {
     S = plan.stride;
     const TrajectoryConfig& tc = config.trajectory;
     reach = static_cast<int>(std::ceil((tc.samples / 2) * tc.step * fps / tc.fps));
+    GEARS_CHECK(look >= -1, "streaming synthesis: lookahead must be -1 (all) or at least 0, got ",
+                look);
+    lookahead = look < 0 ? reach : std::min(look, reach);
     wrist.fps = object.fps = fps;
   }
 
@@ -94,8 +97,8 @@ struct StreamingSynthesizer::Impl {
 
 StreamingSynthesizer::StreamingSynthesizer(const TriangleMesh& mesh, Checkpoint& model,
                                            const HandModel& hand, const std::string& side,
-                                           double fps, SynthesisOptions options)
-    : m(std::make_unique<Impl>(mesh, model, hand, side, fps, options)) {}
+                                           double fps, SynthesisOptions options, int lookahead)
+    : m(std::make_unique<Impl>(mesh, model, hand, side, fps, options, lookahead)) {}
 
 StreamingSynthesizer::~StreamingSynthesizer() = default;
 
@@ -128,9 +131,10 @@ Sequence StreamingSynthesizer::push(const RigidTransform& wrist, const RigidTran
   s.initial.row(t).setZero();
   s.weight[t] = 0;
 
-  // Window k is complete, features included, once frame k·S + W − 1 + reach is in.
+  // Window k is complete, features included, once frame k·S + W − 1 + reach is in (with a
+  // shorter lookahead its features hold the newest pose for the frames beyond).
   std::vector<int> ready;
-  while (s.next_window * s.S + s.W - 1 + s.reach <= t) ready.push_back(s.next_window++ * s.S);
+  while (s.next_window * s.S + s.W - 1 + s.lookahead <= t) ready.push_back(s.next_window++ * s.S);
   s.run(ready);
   // Final: frames before the next regular window's start, and before the earliest start the
   // last window (ending at the stream's end, T − W ≥ t + 1 − W) can have.
@@ -162,8 +166,13 @@ int StreamingSynthesizer::frames_out() const {
 int StreamingSynthesizer::trajectory_reach() const {
   return m->reach;
 }
+int StreamingSynthesizer::lookahead() const {
+  return m->lookahead;
+}
 int StreamingSynthesizer::latency_frames() const {
-  return m->W - 1 + m->reach;
+  // A frame waits for the last window covering it (W − 1 frames and the lookahead) and, since
+  // the stream's last window may still cover it, until it is W frames old.
+  return m->W - 1 + std::max(m->lookahead, 1);
 }
 
 }  // namespace gears

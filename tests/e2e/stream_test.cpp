@@ -97,7 +97,7 @@ class Stream : public ::testing::Test {
 };
 
 TEST_F(Stream, PipedFramesComeOutAsTheOfflineSynthesis) {
-  stream("--no-fit");
+  stream("--no-fit --lookahead -1");  // all the future the features read: exact
   const Comparison c = compare("offline.npz");
   EXPECT_EQ(c.lines, 60);
   EXPECT_TRUE(c.ordered);
@@ -130,7 +130,15 @@ TEST_F(Stream, ThePythonClientOfTheExamplesGetsEveryFrameWithinTheLatency) {
       << r.out;
   EXPECT_EQ(std::stoi(m[1]) + std::stoi(m[3]), 60);
   EXPECT_GE(std::stoi(m[1]), 1);   // some frames come back before the input ends
-  EXPECT_LE(std::stoi(m[2]), 59);  // the latency gears promises (measured 58)
+  EXPECT_LE(std::stoi(m[2]), 30);  // a window and no look-ahead (measured 29)
+}
+
+TEST_F(Stream, NoLookaheadAnswersSoonerAndStaysCloseToOffline) {
+  stream("--no-fit");  // --lookahead 0
+  const Comparison c = compare("offline.npz");
+  EXPECT_EQ(c.lines, 60);
+  EXPECT_GT(c.largest, 1e-6);  // not the offline joints: the features lack the future
+  EXPECT_LT(c.largest, 0.03);
 }
 
 TEST_F(Stream, ABadLineStopsTheStreamNamingIt) {

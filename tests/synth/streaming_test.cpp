@@ -18,28 +18,16 @@ using test::pose_at;
 
 /// Streams `task` frame by frame; checks the latency bound on the way.
 Sequence stream(const Sequence& task, const TriangleMesh& mesh, Checkpoint& ck,
-                const HandModel& hand, const SynthesisOptions& o) {
-  StreamingSynthesizer s(mesh, ck, hand, task.side, task.fps, o);
+                const HandModel& hand, const SynthesisOptions& o, int lookahead = -1) {
+  StreamingSynthesizer s(mesh, ck, hand, task.side, task.fps, o, lookahead);
   Sequence all;
-  auto append = [&](const Sequence& part) {
-    auto cat = [](MatrixXfR& a, const MatrixXfR& b) {
-      if (b.rows() == 0) return;
-      MatrixXfR c(a.rows() + b.rows(), b.cols());
-      if (a.rows()) c.topRows(a.rows()) = a;
-      c.bottomRows(b.rows()) = b;
-      a = c;
-    };
-    cat(all.joints, part.joints);
-    cat(all.joints_init, part.joints_init);
-    cat(all.hand_pose, part.hand_pose);
-  };
   for (int t = 0; t < task.num_frames(); ++t) {
-    append(s.push(pose_at(task.wrist_pos, task.wrist_orient, t),
-                  pose_at(task.obj_transl, task.obj_orient, t)));
-    EXPECT_EQ(s.frames_out(), all.joints.rows());
+    append_frames(all, s.push(pose_at(task.wrist_pos, task.wrist_orient, t),
+                              pose_at(task.obj_transl, task.obj_orient, t)));
+    EXPECT_EQ(s.frames_out(), all.num_frames());
     EXPECT_GE(s.frames_out(), t + 1 - s.latency_frames()) << "frame " << t << " came too late";
   }
-  append(s.finish());
+  append_frames(all, s.finish());
   EXPECT_EQ(s.frames_out(), task.num_frames());
   return all;
 }
@@ -112,6 +100,29 @@ TEST(Streaming, FitsEachChunkAndKeepsTheWristOnItsInput) {
   check(s.finish());
   EXPECT_EQ(rows, 40);
   EXPECT_THROW(s.push(RigidTransform{}, RigidTransform{}), Error);
+}
+
+TEST(Streaming, ALookaheadOfNoFramesAnswersAWindowSooner) {
+  Checkpoint ck = test::tiny_model();
+  const HandModel hand = load_hand_or_default("", "right");
+  SynthesisOptions o;
+  o.fit = false;
+  const Sequence task = test::task(64);
+  const StreamingSynthesizer exact(icosphere(0.04f, 3), ck, hand, "right", 30, o);
+  const StreamingSynthesizer soon(icosphere(0.04f, 3), ck, hand, "right", 30, o, 0);
+  const StreamingSynthesizer capped(icosphere(0.04f, 3), ck, hand, "right", 30, o, 1000);
+  EXPECT_EQ(exact.lookahead(), exact.trajectory_reach());
+  EXPECT_EQ(soon.lookahead(), 0);
+  // One window (W frames) instead of a window and the features' reach (W − 1 + reach).
+  EXPECT_EQ(soon.latency_frames(), exact.latency_frames() - exact.trajectory_reach() + 1);
+  EXPECT_EQ(capped.latency_frames(), exact.latency_frames());
+  // stream() checks every frame against the shorter bound; the joints differ from offline
+  // synthesis only where a window ran without its future.
+  const Sequence offline = synthesize(task, icosphere(0.04f, 3), ck, hand, o);
+  const Sequence streamed = stream(task, icosphere(0.04f, 3), ck, hand, o, 0);
+  ASSERT_EQ(streamed.num_frames(), 64);
+  EXPECT_GT((streamed.joints - offline.joints).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_THROW(StreamingSynthesizer(icosphere(0.04f, 3), ck, hand, "right", 30, o, -2), Error);
 }
 
 TEST(Streaming, BadFramesAreClearErrors) {
