@@ -142,9 +142,8 @@ void add_stream_command(CLI::App& app) {
       "\"obj_orient\": [...]}, metres and axis-angle, z up; the object keys may be left out "
       "while it keeps still), one finished frame per line on stdout ({\"frame\", \"joints\" "
       "21x3, and hand_orient, hand_pose, hand_transl, hand_betas when fitting), each at most "
-      "latency frames after its input, with the input frame that made it final (answered_at); end "
-      "of "
-      "input ends the stream");
+      "one window (30 frames) after its input, with the input frame that made it final "
+      "(answered_at); end of input ends the stream");
   static StreamArgs a;
   cmd->add_option("--mesh", a.mesh, "the object's mesh, in its own frame")
       ->required()
@@ -174,7 +173,7 @@ void add_stream_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--record", a.record,
                   "Also write the whole stream, inputs and results, as a sequence npz when it "
-                  "ends (for gears export, gears eval)")
+                  "ends (for gears export)")
       ->check(output_file({".npz"}));
   cmd->callback([] { run(a); });
 }
