@@ -225,28 +225,60 @@ SkinnedHandTrack hand_rig(const HandModel& model, const Sequence& seq, const std
   return rig;
 }
 
-Sequence task_from_gltf(const std::string& path, const GltfTaskOptions& options) {
-  GltfTask read = read_gltf_task(path, options);
-  Sequence& task = read.task;
-  if (read.rig_joints.rows() == 0) return task;
-  const HandModel hand = load_hand_or_default("", task.side);
+namespace {
+
+/// The wrist's orientation per frame from a rig's knuckles on the open hand of `side`, and how
+/// far (m) the knuckles are from that hand's, turned, at worst.
+struct PalmFit {
+  Points orient;
+  float worst = 0.0f;
+};
+
+PalmFit fit_palm(const GltfTask& read, const std::string& side) {
+  const HandModel hand = load_hand_or_default("", side);
+  const Eigen::VectorXf& betas = read.task.hand_betas;
   // The recorded shape, where it is the open hand's (a rig of another hand model records more
   // coefficients: its knuckles are then fitted with the open hand's mean shape).
-  const bool open_shape = task.hand_betas.size() <= hand.num_betas();
-  const Points rest = rest_skeleton(hand, open_shape ? task.hand_betas : Eigen::VectorXf());
-  float worst = 0.0f;  // how far the rig's knuckles are from the open hand's, turned
-  for (int t = 0; t < task.num_frames(); ++t) {
+  const Points rest =
+      rest_skeleton(hand, betas.size() <= hand.num_betas() ? betas : Eigen::VectorXf());
+  PalmFit fit;
+  fit.orient.resize(read.rig_joints.rows(), 3);
+  for (int t = 0; t < read.rig_joints.rows(); ++t) {
     const Points joints =
         Eigen::Map<const Points>(read.rig_joints.row(t).data(), kNumSkinJoints, 3);
     const Mat3d R = palm_rotation(joints, rest, t);
-    task.wrist_orient.row(t) = matrix_to_axis_angle(R).cast<float>().transpose();
+    fit.orient.row(t) = matrix_to_axis_angle(R).cast<float>().transpose();
     for (int k : kKnuckleJoints)
-      worst = std::max(worst, (R.cast<float>() * (rest.row(k) - rest.row(0)).transpose() -
-                               (joints.row(k) - joints.row(0)).transpose())
-                                  .norm());
+      fit.worst = std::max(fit.worst, (R.cast<float>() * (rest.row(k) - rest.row(0)).transpose() -
+                                       (joints.row(k) - joints.row(0)).transpose())
+                                          .norm());
   }
-  if (worst > 0.01f)
-    log_warn(path + ": the rig's knuckles are up to " + fixed(1e3 * worst, 1) +
+  return fit;
+}
+
+}  // namespace
+
+Sequence task_from_gltf(const std::string& path, const GltfTaskOptions& options) {
+  const GltfTask read = read_gltf_task(path, options);
+  Sequence task = read.task;
+  if (read.rig_joints.rows() == 0) return task;
+  PalmFit fit = fit_palm(read, task.side);
+  if (!read.side_known) {
+    // Nothing says which hand it is (a tool dropped gears' records): a right hand's knuckles
+    // are a left hand's mirrored, which no turn undoes, so the side that fits is the side.
+    const std::string other = task.side == "right" ? "left" : "right";
+    PalmFit mirrored = fit_palm(read, other);
+    if (mirrored.worst < fit.worst) {
+      std::swap(fit, mirrored);
+      task.side = other;
+    }
+    log_info(path + ": no side recorded; the rig's knuckles fit a " + task.side + " hand (" +
+             fixed(1e3 * fit.worst, 1) + " mm at worst, " + fixed(1e3 * mirrored.worst, 1) +
+             " mm for the other); --side says otherwise");
+  }
+  task.wrist_orient = fit.orient;
+  if (fit.worst > 0.01f)
+    log_warn(path + ": the rig's knuckles are up to " + fixed(1e3 * fit.worst, 1) +
              " mm from the open hand's (a " + task.side +
              " hand); is --side right? The wrist's orientation is their best fit");
   return task;

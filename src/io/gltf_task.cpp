@@ -527,9 +527,9 @@ GltfTask read_gltf_task(const std::string& path, const GltfTaskOptions& options)
   Sequence& task = out.task;
   task.fps = fps;
   const nlohmann::json* record = rig_record(scene, wrist);
-  task.side = !options.side.empty() ? options.side
-              : record              ? record->value("side", std::string("right"))
-                                    : "right";
+  const std::string recorded = record ? record->value("side", std::string()) : std::string();
+  out.side_known = !options.side.empty() || !recorded.empty();
+  task.side = !options.side.empty() ? options.side : !recorded.empty() ? recorded : "right";
   if (record && record->contains("betas") && record->at("betas").is_array()) {
     const std::vector<float> betas = record->at("betas").get<std::vector<float>>();
     task.hand_betas = Eigen::Map<const Eigen::VectorXf>(betas.data(), Eigen::Index(betas.size()));

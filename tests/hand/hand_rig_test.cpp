@@ -173,8 +173,10 @@ TEST(HandRig, RefitWeightsBeatTruncation) {
   }
 }
 
-/// `seq`'s hand as gears export --rig writes it, beside a box that stays put.
-void write_rig_glb(const HandModel& m, const Sequence& seq, const std::string& path) {
+/// `seq`'s hand as gears export --rig writes it, beside a box that stays put; `record_side`
+/// false leaves the side out, as a tool that drops gears' records does.
+void write_rig_glb(const HandModel& m, const Sequence& seq, const std::string& path,
+                   bool record_side = true) {
   AnimatedScene scene;
   RigidMeshTrack box;
   box.name = "box";
@@ -184,6 +186,7 @@ void write_rig_glb(const HandModel& m, const Sequence& seq, const std::string& p
   box.poses.assign(size_t(seq.hand_pose.rows()), RigidTransform::identity());
   scene.objects.push_back(box);
   scene.rigs.push_back(hand_rig(m, seq, "clip"));
+  if (!record_side) scene.rigs.back().side.clear();
   write_glb(scene, path);
 }
 
@@ -207,6 +210,24 @@ TEST(HandRig, ATaskFromItsGltfHasTheWristAndTheShape) {
       EXPECT_LT(angle_between(task.wrist_orient.row(t), clip.hand_orient.row(t)), 1e-5) << t;
       EXPECT_LT((task.wrist_pos.row(t) - rest.row(0) - clip.hand_transl.row(t)).norm(), 1e-6f);
     }
+  }
+}
+
+TEST(HandRig, ATaskFromARigWithoutItsSideTakesTheSideItsKnucklesFit) {
+  for (const std::string side : {"right", "left"}) {
+    const HandModel m = load_hand_or_default("", side);
+    Sequence clip = closing_hand(6, m.num_betas(), 6);
+    clip.side = side;
+    const std::string path = ::testing::TempDir() + "/rig_noside_" + side + ".glb";
+    write_rig_glb(m, clip, path, /*record_side=*/false);
+    EXPECT_FALSE(read_gltf_task(path).side_known);
+    const Sequence task = task_from_gltf(path);
+    EXPECT_EQ(task.side, side);
+    for (int t = 0; t < 6; ++t)
+      EXPECT_LT(angle_between(task.wrist_orient.row(t), clip.hand_orient.row(t)), 1e-5) << t;
+    GltfTaskOptions wrong;
+    wrong.side = side == "right" ? "left" : "right";
+    EXPECT_EQ(task_from_gltf(path, wrong).side, wrong.side);  // --side is obeyed
   }
 }
 

@@ -37,6 +37,8 @@ struct GltfTask {
   /// …, as gears export --rig names them): the 16 joints' world positions, MANO order. Else
   /// empty. A tool may re-orient a rig's bones on import (Blender does) but keeps where they are.
   MatrixXfR rig_joints;
+  /// False when task.side is only the default (no --side, no side recorded by a gears rig).
+  bool side_known = false;
 };
 
 /// Reads `path`. Throws gears::Error naming the file and what is wrong (which node, which
