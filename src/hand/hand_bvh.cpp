@@ -8,7 +8,6 @@
 #include "gears/core/error.hpp"
 #include "gears/core/joints.hpp"
 #include "gears/core/rotation.hpp"
-#include "gears/hand/hand_rig.hpp"
 #include "gears/hand/pose_hand.hpp"
 
 namespace gears {
@@ -74,21 +73,25 @@ struct Writer {
 }  // namespace
 
 std::string hand_bvh(const HandModel& model, const Sequence& seq) {
-  const SkinnedHandTrack rig = hand_rig(model, seq, "hand");
+  GEARS_CHECK(seq.has_hand_pose(), "hand_bvh: the sequence has no hand pose (hand_orient, ",
+              "hand_pose, hand_transl); BVH motion needs the hand's parameters");
   const Points rest = rest_skeleton(model, seq.hand_betas);
   GEARS_CHECK(seq.fps > 0, "hand_bvh: fps must be > 0, got ", seq.fps);
   Writer w{rest, {}, {}};
   w.out << "HIERARCHY\n";
   w.joint(0, 0);
   const Mat3d C = y_up();
-  w.out << "MOTION\nFrames: " << rig.num_frames() << "\nFrame Time: " << std::setprecision(8)
-        << 1.0 / seq.fps << "\n";
-  for (int t = 0; t < rig.num_frames(); ++t) {
-    const Vec3d wrist = (rest.row(0) + rig.translation.row(t)).transpose().cast<double>();
+  const auto T = seq.hand_pose.rows();
+  w.out << "MOTION\nFrames: " << T << "\nFrame Time: " << std::setprecision(8) << 1.0 / seq.fps
+        << "\n";
+  for (Eigen::Index t = 0; t < T; ++t) {
+    const Vec3d wrist = (rest.row(0) + seq.hand_transl.row(t)).transpose().cast<double>();
     w.vec(C * wrist * kCentimetres);
     for (int j : w.order) {
-      const Mat3d R =
-          axis_angle_to_matrix(rig.rotations.block<1, 3>(t, 3 * j).transpose().cast<double>());
+      // Joint 0 turns by the hand's orientation, joint j > 0 by its local rotation.
+      const Vec3 aa = j == 0 ? Vec3(seq.hand_orient.row(t).transpose())
+                             : Vec3(seq.hand_pose.block<1, 3>(t, 3 * (j - 1)).transpose());
+      const Mat3d R = axis_angle_to_matrix(aa.cast<double>());
       w.out << " ";
       w.vec(euler_zxy_degrees(C * R * C.transpose()));
     }
