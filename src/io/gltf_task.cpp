@@ -93,6 +93,14 @@ int components_of(const std::string& type) {
   return 0;
 }
 
+/// `j[key]`, or an empty array where `j` has no such key: a view into the document, not a copy
+/// (json::value copies its default and its result).
+const nlohmann::json& member(const nlohmann::json& j, const char* key) {
+  static const nlohmann::json kNone = nlohmann::json::array();
+  const auto it = j.find(key);
+  return it == j.end() ? kNone : *it;
+}
+
 std::vector<double> numbers(const nlohmann::json& node, const char* key,
                             std::vector<double> fallback) {
   if (!node.contains(key)) return fallback;
@@ -107,15 +115,15 @@ class GltfScene {
     GEARS_CHECK(ext == ".glb" || ext == ".gltf", path,
                 ": not a glTF scene; gears reads .glb and .gltf files");
     m_doc = gltf::read_document(path);
-    m_nodes = m_doc.json.value("nodes", nlohmann::json::array());
-    m_parent.assign(m_nodes.size(), -1);
-    for (size_t n = 0; n < m_nodes.size(); ++n)
-      for (int c : m_nodes[n].value("children", std::vector<int>{})) {
-        GEARS_CHECK(c >= 0 && size_t(c) < m_nodes.size(), path, ": node ", n, " has child ", c,
+    m_nodes = &member(m_doc.json, "nodes");
+    m_parent.assign(nodes().size(), -1);
+    for (size_t n = 0; n < nodes().size(); ++n)
+      for (int c : nodes()[n].value("children", std::vector<int>{})) {
+        GEARS_CHECK(c >= 0 && size_t(c) < nodes().size(), path, ": node ", n, " has child ", c,
                     ", which does not exist");
         m_parent[size_t(c)] = int(n);
       }
-    const nlohmann::json animations = m_doc.json.value("animations", nlohmann::json::array());
+    const nlohmann::json& animations = member(m_doc.json, "animations");
     if (!animations.empty()) {
       if (animations.size() > 1)
         log_warn(path + ": " + std::to_string(animations.size()) +
@@ -125,9 +133,12 @@ class GltfScene {
     }
   }
 
+  GltfScene(const GltfScene&) = delete;  // m_nodes points into m_doc
+  GltfScene& operator=(const GltfScene&) = delete;
+
   const nlohmann::json& json() const { return m_doc.json; }
-  const nlohmann::json& nodes() const { return m_nodes; }
-  std::string node_name(int n) const { return m_nodes[size_t(n)].value("name", std::string()); }
+  const nlohmann::json& nodes() const { return *m_nodes; }
+  std::string node_name(int n) const { return nodes()[size_t(n)].value("name", std::string()); }
   const std::string& path() const { return m_path; }
   bool animated() const { return !m_channels.empty(); }
   double first_key() const { return m_first; }
@@ -135,7 +146,7 @@ class GltfScene {
 
   /// Every element of accessor `index` as doubles, `components` each; `what` names it.
   std::vector<double> read_accessor(int index, int components, const std::string& what) const {
-    const nlohmann::json accessors = m_doc.json.value("accessors", nlohmann::json::array());
+    const nlohmann::json& accessors = member(m_doc.json, "accessors");
     GEARS_CHECK(index >= 0 && size_t(index) < accessors.size(), m_path, ": ", what,
                 " refers to accessor ", index, ", which does not exist");
     const nlohmann::json& a = accessors[size_t(index)];
@@ -149,7 +160,7 @@ class GltfScene {
     const size_t count = a.value("count", size_t(0));
     std::vector<double> out(count * size_t(components), 0.0);
     if (!a.contains("bufferView")) return out;  // glTF: all zeros
-    const nlohmann::json views = m_doc.json.value("bufferViews", nlohmann::json::array());
+    const nlohmann::json& views = member(m_doc.json, "bufferViews");
     const size_t v = a["bufferView"];
     GEARS_CHECK(v < views.size(), where, " refers to buffer view ", v, ", which does not exist");
     const nlohmann::json& view = views[v];
@@ -188,8 +199,8 @@ class GltfScene {
   };
 
   void read_channels(const nlohmann::json& anim) {
-    const nlohmann::json channels = anim.value("channels", nlohmann::json::array());
-    const nlohmann::json samplers = anim.value("samplers", nlohmann::json::array());
+    const nlohmann::json& channels = member(anim, "channels");
+    const nlohmann::json& samplers = member(anim, "samplers");
     for (size_t i = 0; i < channels.size(); ++i) {
       const nlohmann::json target = channels[i].value("target", nlohmann::json::object());
       const std::string property = target.value("path", std::string());
@@ -197,7 +208,7 @@ class GltfScene {
       if (property == "weights" || node < 0) continue;  // morph weights: not a pose
       const std::string what = "animation channel " + std::to_string(i) + " (" + property +
                                " of node " + std::to_string(node) + ")";
-      GEARS_CHECK(size_t(node) < m_nodes.size(), m_path, ": ", what, " targets no node");
+      GEARS_CHECK(size_t(node) < nodes().size(), m_path, ": ", what, " targets no node");
       GEARS_CHECK(property == "translation" || property == "rotation" || property == "scale",
                   m_path, ": ", what, " animates '", property, "'");
       const int sampler = channels[i].value("sampler", -1);
@@ -265,7 +276,7 @@ class GltfScene {
   /// Node n's transform relative to its parent at time t: its matrix, or T·R·S with the
   /// animated properties in place of the node's own.
   Mat4d local(int n, double t) const {
-    const nlohmann::json& node = m_nodes[size_t(n)];
+    const nlohmann::json& node = nodes()[size_t(n)];
     const auto channels = m_channels.find(n);
     if (node.contains("matrix")) {
       GEARS_CHECK(channels == m_channels.end(), m_path, ": node '", node_name(n),
@@ -296,7 +307,7 @@ class GltfScene {
 
   std::string m_path;
   gltf::Document m_doc;
-  nlohmann::json m_nodes;
+  const nlohmann::json* m_nodes = nullptr;  ///< the document's nodes
   std::vector<int> m_parent;
   std::map<int, std::vector<Channel>> m_channels;
   double m_first = std::numeric_limits<double>::infinity();
@@ -342,7 +353,7 @@ int find_wrist(const GltfScene& s, const std::string& name) {
   if (named.size() == 1) return named[0];
   GEARS_CHECK(named.empty(), s.path(), ": ", named.size(), " nodes could be the wrist (",
               quoted_names(s, named), "); choose one with --wrist NODE");
-  const nlohmann::json skins = s.json().value("skins", nlohmann::json::array());
+  const nlohmann::json& skins = member(s.json(), "skins");
   bool morph_hand = false;  // a gears export without --rig: the hand is vertices, no joints
   for (const nlohmann::json& node : s.nodes())
     morph_hand |= gears_role(node) == "hand" && !node.contains("skin");
@@ -396,12 +407,12 @@ void read_object_mesh(const GltfScene& s, int node, Points& verts, Faces& faces)
   const nlohmann::json& n = s.nodes()[size_t(node)];
   GEARS_CHECK(n.contains("mesh"), s.path(), ": the object node '", s.node_name(node),
               "' has no mesh; choose the node that holds the object's mesh with --object NODE");
-  const nlohmann::json meshes = s.json().value("meshes", nlohmann::json::array());
+  const nlohmann::json& meshes = member(s.json(), "meshes");
   const size_t m = n["mesh"];
   GEARS_CHECK(m < meshes.size(), s.path(), ": node '", s.node_name(node), "' has mesh ", m,
               ", which does not exist");
   const nlohmann::json& mesh = meshes[m];
-  const nlohmann::json primitives = mesh.value("primitives", nlohmann::json::array());
+  const nlohmann::json& primitives = member(mesh, "primitives");
   std::vector<double> xyz;
   std::vector<int32_t> idx;
   for (size_t p = 0; p < primitives.size(); ++p) {
@@ -414,7 +425,7 @@ void read_object_mesh(const GltfScene& s, int node, Points& verts, Faces& faces)
                "); left out of the object");
       continue;
     }
-    const nlohmann::json attributes = prim.value("attributes", nlohmann::json::object());
+    const nlohmann::json& attributes = member(prim, "attributes");
     GEARS_CHECK(attributes.contains("POSITION"), s.path(), ": ", what, " has no POSITION");
     const std::vector<double> v = s.read_accessor(attributes["POSITION"], 3, what + " POSITION");
     const auto base = static_cast<int32_t>(xyz.size() / 3);
@@ -442,7 +453,7 @@ void read_object_mesh(const GltfScene& s, int node, Points& verts, Faces& faces)
 /// What a gears rig records on the skinned mesh whose skin holds `wrist` (gears extras:
 /// side, betas), or null.
 const nlohmann::json* rig_record(const GltfScene& s, int wrist) {
-  const nlohmann::json skins = s.json().value("skins", nlohmann::json::array());
+  const nlohmann::json& skins = member(s.json(), "skins");
   for (const nlohmann::json& node : s.nodes()) {
     if (!node.contains("skin") || gears_role(node) != "hand") continue;
     const size_t k = node["skin"];
@@ -510,7 +521,7 @@ GltfTask read_gltf_task(const std::string& path, const GltfTaskOptions& options)
   const int object = find_object(scene, options.object_node);
   double fps = options.fps;
   if (fps <= 0) {
-    const nlohmann::json scenes = scene.json().value("scenes", nlohmann::json::array());
+    const nlohmann::json& scenes = member(scene.json(), "scenes");
     const size_t which = scene.json().value("scene", size_t(0));
     const nlohmann::json extras = which < scenes.size()
                                       ? scenes[which].value("extras", nlohmann::json::object())
