@@ -70,34 +70,62 @@ std::vector<std::uint8_t> external_buffer(const std::string& path, const nlohman
   return read_file(file.string());
 }
 
+/// A .glb's JSON chunk (into doc.json) and, when `with_buffers`, its first BIN chunk, read
+/// chunk by chunk: `gears info` needs the JSON alone, which comes first.
+void read_glb(const std::string& path, bool with_buffers, Document& doc,
+              std::vector<std::uint8_t>& bin, bool& has_bin) {
+  std::ifstream in(path, std::ios::binary);
+  GEARS_CHECK(in.good(), path, ": cannot open");
+  const auto size = static_cast<std::uint64_t>(std::filesystem::file_size(path));
+  auto word = [&](const unsigned char* p) {
+    std::uint32_t w = 0;
+    for (int i = 3; i >= 0; --i) w = (w << 8) | p[i];
+    return w;
+  };
+  unsigned char head[20] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  GEARS_CHECK(in.good() && word(head) == kMagic && word(head + 16) == kJsonChunk, path,
+              ": not a binary glTF (.glb); no glTF header and JSON chunk");
+  GEARS_CHECK(word(head + 4) == 2, path, ": glTF version ", word(head + 4), "; gears reads glTF 2");
+  std::uint64_t at = 12;  // the first chunk's header, already read
+  std::uint32_t length = word(head + 12), type = kJsonChunk;
+  while (true) {
+    GEARS_CHECK(at + 8 + length <= size, path,
+                ": a chunk of the .glb is cut short; the file is damaged");
+    if (type == kJsonChunk || (type == kBinChunk && !has_bin)) {
+      std::vector<std::uint8_t> chunk(length);
+      in.read(reinterpret_cast<char*>(chunk.data()), std::streamsize(length));
+      GEARS_CHECK(in.good(), path, ": cannot read a chunk of the .glb");
+      if (type == kJsonChunk) {
+        doc.json = parse(path, std::string(chunk.begin(), chunk.end()));
+        if (!with_buffers) return;
+      } else {
+        bin = std::move(chunk);
+        has_bin = true;
+      }
+    } else {
+      in.seekg(std::streamoff(length), std::ios::cur);
+    }
+    at += 8 + length;
+    if (at + 8 > size) return;
+    unsigned char chunk_head[8];
+    in.read(reinterpret_cast<char*>(chunk_head), 8);
+    GEARS_CHECK(in.good(), path, ": cannot read a chunk of the .glb");
+    length = word(chunk_head);
+    type = word(chunk_head + 4);
+  }
+}
+
 }  // namespace
 
 Document read_document(const std::string& path, bool with_buffers) {
   Document doc;
-  const std::vector<std::uint8_t> bytes = read_file(path);
   std::vector<std::uint8_t> bin;
   bool has_bin = false;
   if (lower_extension(path) == ".glb") {
-    auto word = [&](size_t at) {
-      std::uint32_t w = 0;
-      for (int i = 3; i >= 0; --i) w = (w << 8) | bytes[at + size_t(i)];
-      return w;
-    };
-    GEARS_CHECK(bytes.size() >= 20 && word(0) == kMagic && word(16) == kJsonChunk, path,
-                ": not a binary glTF (.glb); no glTF header and JSON chunk");
-    GEARS_CHECK(word(4) == 2, path, ": glTF version ", word(4), "; gears reads glTF 2");
-    size_t at = 12;
-    while (at + 8 <= bytes.size()) {
-      const std::uint32_t length = word(at), type = word(at + 4);
-      GEARS_CHECK(at + 8 + length <= bytes.size(), path,
-                  ": a chunk of the .glb is cut short; the file is damaged");
-      const auto begin = bytes.begin() + long(at + 8), end = begin + long(length);
-      if (type == kJsonChunk) doc.json = parse(path, std::string(begin, end));
-      if (type == kBinChunk && !has_bin) bin.assign(begin, end), has_bin = true;
-      at += 8 + length;
-      if (!with_buffers) break;  // the JSON chunk comes first
-    }
+    read_glb(path, with_buffers, doc, bin, has_bin);
   } else {
+    const std::vector<std::uint8_t> bytes = read_file(path);
     doc.json = parse(path, std::string(bytes.begin(), bytes.end()));
   }
   if (!with_buffers) return doc;
