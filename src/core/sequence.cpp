@@ -86,8 +86,13 @@ bool is_mesh_unit(const std::string& unit) {
 
 namespace {
 
+/// `from`'s rows after `to`'s; `to` takes them as they are when the sequence has no frames yet.
 template <typename M>
-void append_rows(M& to, const M& from, const char* key) {
+void append_rows(M& to, const M& from, const char* key, bool first) {
+  if (first) {
+    to = from;
+    return;
+  }
   GEARS_CHECK((to.rows() == 0) == (from.rows() == 0), "append_frames: key '", key, "' has ",
               to.rows(), " frames in the sequence and ", from.rows(), " in what is appended");
   if (from.rows() == 0) return;
@@ -102,27 +107,18 @@ void append_rows(M& to, const M& from, const char* key) {
 
 void append_frames(Sequence& seq, const Sequence& more) {
   if (more.num_frames() == 0) return;
-  if (seq.num_frames() == 0) {
-    const Sequence keep = seq;
-    seq = more;
-    if (!keep.obj_mesh.empty() || keep.has_embedded_mesh()) {
-      seq.obj_mesh = keep.obj_mesh;
-      seq.obj_mesh_unit = keep.obj_mesh_unit;
-      seq.obj_verts = keep.obj_verts;
-      seq.obj_faces = keep.obj_faces;
-    }
-    return;
-  }
-  append_rows(seq.obj_transl, more.obj_transl, "obj_transl");
-  append_rows(seq.obj_orient, more.obj_orient, "obj_orient");
-  append_rows(seq.wrist_pos, more.wrist_pos, "wrist_pos");
-  append_rows(seq.wrist_orient, more.wrist_orient, "wrist_orient");
-  append_rows(seq.hand_orient, more.hand_orient, "hand_orient");
-  append_rows(seq.hand_pose, more.hand_pose, "hand_pose");
-  append_rows(seq.hand_transl, more.hand_transl, "hand_transl");
-  append_rows(seq.joints, more.joints, "joints");
-  append_rows(seq.joints_init, more.joints_init, "joints_init");
-  append_rows(seq.verts, more.verts, "verts");
+  const bool first = seq.num_frames() == 0;
+  append_rows(seq.obj_transl, more.obj_transl, "obj_transl", first);
+  append_rows(seq.obj_orient, more.obj_orient, "obj_orient", first);
+  append_rows(seq.wrist_pos, more.wrist_pos, "wrist_pos", first);
+  append_rows(seq.wrist_orient, more.wrist_orient, "wrist_orient", first);
+  append_rows(seq.hand_orient, more.hand_orient, "hand_orient", first);
+  append_rows(seq.hand_pose, more.hand_pose, "hand_pose", first);
+  append_rows(seq.hand_transl, more.hand_transl, "hand_transl", first);
+  append_rows(seq.joints, more.joints, "joints", first);
+  append_rows(seq.joints_init, more.joints_init, "joints_init", first);
+  append_rows(seq.verts, more.verts, "verts", first);
+  if (seq.hand_betas.size() == 0) seq.hand_betas = more.hand_betas;
 }
 
 }  // namespace gears

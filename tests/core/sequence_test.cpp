@@ -23,6 +23,7 @@ Sequence frames(int from, int T, bool hand) {
   fill(s.wrist_pos, 3, 0.3f);
   fill(s.wrist_orient, 3, 0.4f);
   fill(s.joints, 63, 0.5f);
+  s.hand_betas = Eigen::VectorXf::Constant(10, 0.25f);
   if (hand) {
     fill(s.hand_orient, 3, 0.6f);
     fill(s.hand_pose, 45, 0.7f);
@@ -34,8 +35,8 @@ Sequence frames(int from, int T, bool hand) {
 TEST(Sequence, AppendedPiecesEqualTheWhole) {
   const Sequence whole = frames(0, 7, true);
   Sequence grown;
-  grown.fps = 24.0;
-  grown.obj_mesh = "mug.obj";
+  grown.fps = 30.0;  // the sequence's own, kept
+  grown.obj_mesh = "cup.obj";
   for (const auto& [from, T] : {std::pair{0, 3}, std::pair{3, 0}, std::pair{3, 4}})
     append_frames(grown, frames(from, T, true));
   ASSERT_EQ(grown.num_frames(), 7);
@@ -45,8 +46,9 @@ TEST(Sequence, AppendedPiecesEqualTheWhole) {
   EXPECT_EQ(grown.hand_pose, whole.hand_pose);
   EXPECT_EQ(grown.hand_transl, whole.hand_transl);
   EXPECT_EQ(grown.verts.rows(), 0);
-  EXPECT_EQ(grown.obj_mesh, "mug.obj");
-  EXPECT_DOUBLE_EQ(grown.fps, 24.0);
+  EXPECT_EQ(grown.obj_mesh, "cup.obj");
+  EXPECT_DOUBLE_EQ(grown.fps, 30.0);
+  EXPECT_EQ(grown.hand_betas, whole.hand_betas);  // taken from the first piece: it had none
 }
 
 TEST(Sequence, AppendingAPieceWithoutTheHandIsRefused) {

@@ -60,8 +60,8 @@ struct Sequence {
 Sequence task_of(const Sequence& clip, bool keep_shape = false);
 
 /// `more`'s frames after `seq`'s: every per-frame key (trajectories, hand parameters, joints,
-/// vertices) gets `more`'s rows; fps, side, the mesh and hand_betas stay `seq`'s. An empty `seq`
-/// (no frames) becomes `more`. Throws gears::Error when a key has frames in one and none in the
+/// vertices) gets `more`'s rows; fps, side and the mesh stay `seq`'s, and so does hand_betas
+/// unless `seq` has none. Throws gears::Error when a key has frames in one and none in the
 /// other, or the widths differ (vertices of another hand).
 void append_frames(Sequence& seq, const Sequence& more);
 
