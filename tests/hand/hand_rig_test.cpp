@@ -195,39 +195,51 @@ double angle_between(const Vec3& a, const Vec3& b) {
                            axis_angle_to_matrix(b.cast<double>()));
 }
 
+/// A closing hand of `side` (T frames, a shape of 0.5) exported as a rig to the temp folder.
+struct RigFile {
+  Sequence clip;
+  std::string path;
+};
+RigFile rig_file(const std::string& side, int T, unsigned seed, const std::string& stem,
+                 bool record_side = true) {
+  const HandModel m = load_hand_or_default("", side);
+  RigFile f{closing_hand(T, m.num_betas(), seed),
+            ::testing::TempDir() + "/" + stem + side + ".glb"};
+  f.clip.side = side;
+  write_rig_glb(m, f.clip, f.path, record_side);
+  return f;
+}
+
+/// The wrist's orientation of every frame of `task` against the clip's hand.
+void expect_wrist_orientation(const Sequence& task, const Sequence& clip) {
+  ASSERT_EQ(task.num_frames(), clip.hand_orient.rows());
+  for (int t = 0; t < task.num_frames(); ++t)
+    EXPECT_LT(angle_between(task.wrist_orient.row(t), clip.hand_orient.row(t)), 1e-5) << t;
+}
+
 TEST(HandRig, ATaskFromItsGltfHasTheWristAndTheShape) {
   for (const std::string side : {"right", "left"}) {
-    const HandModel m = load_hand_or_default("", side);
-    Sequence clip = closing_hand(10, m.num_betas(), 5);
-    clip.side = side;
-    const std::string path = ::testing::TempDir() + "/rig_task_" + side + ".glb";
-    write_rig_glb(m, clip, path);
-    const Sequence task = task_from_gltf(path);
+    const RigFile f = rig_file(side, 10, 5, "rig_task_");
+    const Sequence task = task_from_gltf(f.path);
     EXPECT_EQ(task.side, side);
-    EXPECT_EQ(task.hand_betas, clip.hand_betas);  // recorded, so the palm fit has the shape
-    const Points rest = rest_skeleton(m, clip.hand_betas);
-    for (int t = 0; t < 10; ++t) {
-      EXPECT_LT(angle_between(task.wrist_orient.row(t), clip.hand_orient.row(t)), 1e-5) << t;
-      EXPECT_LT((task.wrist_pos.row(t) - rest.row(0) - clip.hand_transl.row(t)).norm(), 1e-6f);
-    }
+    EXPECT_EQ(task.hand_betas, f.clip.hand_betas);  // recorded, so the palm fit has the shape
+    expect_wrist_orientation(task, f.clip);
+    const Points rest = rest_skeleton(load_hand_or_default("", side), f.clip.hand_betas);
+    for (int t = 0; t < 10; ++t)
+      EXPECT_LT((task.wrist_pos.row(t) - rest.row(0) - f.clip.hand_transl.row(t)).norm(), 1e-6f);
   }
 }
 
 TEST(HandRig, ATaskFromARigWithoutItsSideTakesTheSideItsKnucklesFit) {
   for (const std::string side : {"right", "left"}) {
-    const HandModel m = load_hand_or_default("", side);
-    Sequence clip = closing_hand(6, m.num_betas(), 6);
-    clip.side = side;
-    const std::string path = ::testing::TempDir() + "/rig_noside_" + side + ".glb";
-    write_rig_glb(m, clip, path, /*record_side=*/false);
-    EXPECT_FALSE(read_gltf_task(path).side_known);
-    const Sequence task = task_from_gltf(path);
+    const RigFile f = rig_file(side, 6, 6, "rig_noside_", /*record_side=*/false);
+    EXPECT_FALSE(read_gltf_task(f.path).side_known);
+    const Sequence task = task_from_gltf(f.path);
     EXPECT_EQ(task.side, side);
-    for (int t = 0; t < 6; ++t)
-      EXPECT_LT(angle_between(task.wrist_orient.row(t), clip.hand_orient.row(t)), 1e-5) << t;
+    expect_wrist_orientation(task, f.clip);
     GltfTaskOptions wrong;
     wrong.side = side == "right" ? "left" : "right";
-    EXPECT_EQ(task_from_gltf(path, wrong).side, wrong.side);  // --side is obeyed
+    EXPECT_EQ(task_from_gltf(f.path, wrong).side, wrong.side);  // --side is obeyed
   }
 }
 
