@@ -34,7 +34,21 @@ void check_rows(const M& m, int T, const std::string& where, const char* key, bo
   }
 }
 
+/// Positions (metres) must also stay within ±kMaxSceneCoordinate.
+void check_positions(const Points& m, const std::string& where, const char* key) {
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    const double a = m.row(r).cwiseAbs().maxCoeff();
+    GEARS_CHECK(a <= kMaxSceneCoordinate, where, ": key '", key, "' has a coordinate of ", a,
+                " m at frame ", r, "; positions are metres, within ±", kMaxSceneCoordinate,
+                " m of the origin (was the scene written in another unit?)");
+  }
+}
+
 }  // namespace
+
+bool is_plausible_position(const Vec3d& p) {
+  return p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxSceneCoordinate;
+}
 
 void Sequence::validate(const std::string& where) const {
   const int T = num_frames();
@@ -46,6 +60,8 @@ void Sequence::validate(const std::string& where) const {
   check_rows(wrist_orient, T, where, "wrist_orient", false);
   check_rows(obj_transl, T, where, "obj_transl", false);
   check_rows(obj_orient, T, where, "obj_orient", false);
+  check_positions(wrist_pos, where, "wrist_pos");
+  check_positions(obj_transl, where, "obj_transl");
   check_rows(hand_orient, T, where, "hand_orient", true);
   check_rows(hand_pose, T, where, "hand_pose", true);
   check_rows(hand_transl, T, where, "hand_transl", true);

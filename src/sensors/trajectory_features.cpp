@@ -4,6 +4,7 @@
 
 #include "gears/core/error.hpp"
 #include "gears/core/rotation.hpp"
+#include "gears/core/sequence.hpp"
 
 namespace gears {
 
@@ -24,6 +25,10 @@ void trajectory_features(const Trajectory& wrist, const Trajectory& object,
     if (surface.size() > 0) {
       const Vec3 q = (o.R.transpose() * (w.t - o.t)).cast<float>();
       const Neighbours nn = surface.index().knn(q, 1);
+      GEARS_CHECK(nn.size() == 1,
+                  "trajectory features: no surface point is nearest to the wrist at frame ", frame,
+                  " (", w.t.transpose(), " m; is it finite and within ±", kMaxSceneCoordinate,
+                  " m?)");
       const Vec3d c = o.R * surface.points().row(nn.indices[0]).transpose().cast<double>() + o.t;
       nearest_offset = Rt_T * (c - w.t);
     }

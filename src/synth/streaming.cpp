@@ -107,8 +107,9 @@ Sequence StreamingSynthesizer::push(const RigidTransform& wrist, const RigidTran
   GEARS_CHECK(!s.finished, "streaming synthesis: push after finish()");
   const int t = s.frames();
   for (const RigidTransform* p : {&wrist, &object})
-    GEARS_CHECK(p->t.allFinite() && is_rotation(p->R, 1e-3), "streaming synthesis: frame ", t,
-                " has a non-finite position or a rotation that is not orthonormal");
+    GEARS_CHECK(is_plausible_position(p->t) && is_rotation(p->R, 1e-3),
+                "streaming synthesis: frame ", t, " has a position that is not finite or beyond ±",
+                kMaxSceneCoordinate, " m, or a rotation that is not orthonormal");
   auto append = [t](Points& m3, const Vec3d& v) {
     m3.conservativeResize(t + 1, 3);
     m3.row(t) = v.cast<float>().transpose();

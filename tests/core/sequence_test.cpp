@@ -1,6 +1,7 @@
 // append_frames: a sequence grown from pieces equals the whole, and mismatched pieces are refused.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "gears/core/error.hpp"
@@ -59,6 +60,28 @@ TEST(Sequence, AppendingAPieceWithoutTheHandIsRefused) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("'hand_orient'"), std::string::npos) << e.what();
   }
+}
+
+TEST(Sequence, APositionBeyondAKilometreIsRefusedNamingKeyAndFrame) {
+  Sequence s = frames(0, 4, false);
+  EXPECT_NO_THROW(s.validate("clip.npz"));
+  s.wrist_pos(2, 1) = 1e20f;  // finite, but the sensors' nearest-point queries overflow on it
+  try {
+    s.validate("clip.npz");
+    ADD_FAILURE() << "validate took a wrist 1e20 m away";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'wrist_pos' has a coordinate of 1e+20 m at frame 2"),
+              std::string::npos)
+        << e.what();
+  }
+  s = frames(0, 4, false);
+  s.obj_transl(3, 0) = -2.0e3f;
+  EXPECT_THROW(s.validate("clip.npz"), Error);
+  s.obj_transl(3, 0) = -999.0f;  // within the bound
+  EXPECT_NO_THROW(s.validate("clip.npz"));
+  EXPECT_TRUE(is_plausible_position(Vec3d(kMaxSceneCoordinate, 0, 0)));
+  EXPECT_FALSE(is_plausible_position(Vec3d(0, 0, 1.01 * kMaxSceneCoordinate)));
+  EXPECT_FALSE(is_plausible_position(Vec3d(0, std::nan(""), 0)));
 }
 
 }  // namespace

@@ -55,6 +55,14 @@ struct Sequence {
   void validate(const std::string& where) const;
 };
 
+/// The largest coordinate a scene position may have, in metres. Positions are metres (DESIGN
+/// §3); at 1 km a float's step is 0.06 mm, and a coordinate far beyond it is a unit mistake
+/// or garbage, which the sensors' nearest-point queries cannot take (they overflow).
+constexpr double kMaxSceneCoordinate = 1000.0;
+
+/// Whether every coordinate of `p` is finite and within ±kMaxSceneCoordinate.
+bool is_plausible_position(const Vec3d& p);
+
 /// The inputs of a clip: the clip without its hand motion (hand_orient, hand_pose,
 /// hand_transl, joints, joints_init, verts), and without hand_betas unless `keep_shape`.
 Sequence task_of(const Sequence& clip, bool keep_shape = false);
