@@ -28,6 +28,8 @@ Dataset Dataset::open(const std::string& dir) {
   Dataset d;
   d.m_dir = fs::absolute(fs::path(dir)).lexically_normal().string();
   const std::string manifest = (fs::path(d.m_dir) / "dataset.json").string();
+  GEARS_CHECK(!fs::is_regular_file(dir), dir,
+              ": is a file; a dataset is a folder that `gears make-data -o DIR` made");
   GEARS_CHECK(fs::exists(manifest), dir,
               ": not a dataset (no dataset.json); make one with `gears make-data -o ", dir, "`");
   const nlohmann::json j = load_json(manifest);

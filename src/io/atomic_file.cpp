@@ -28,8 +28,9 @@ void rename_onto(const std::string& tmp, const std::string& path) {
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
-    fs::remove(tmp, ec);
-    GEARS_FAIL(path, ": cannot write (rename from temporary file failed: ", ec.message(), ")");
+    const std::string why = fs::is_directory(path) ? "it is a folder" : ec.message();
+    fs::remove(tmp, ec);  // (overwrites ec)
+    GEARS_FAIL(path, ": cannot write (", why, ")");
   }
 }
 

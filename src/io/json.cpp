@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "gears/core/format.hpp"
 #include "gears/io/atomic_file.hpp"
 
 namespace gears {
@@ -19,7 +20,15 @@ nlohmann::json parse_json(const std::string& text, const std::string& where) {
     std::string what = e.what();
     const size_t pos = what.find("] ");
     if (pos != std::string::npos) what = what.substr(pos + 2);
-    GEARS_FAIL(where, ": invalid JSON, ", what);
+    // NaN and Infinity are not JSON (Python's json.dump writes them unless allow_nan=False);
+    // the parser stops at their first letter: "...; last read: '1, N'".
+    const size_t last = what.rfind("last read: '");
+    const std::string read = last == std::string::npos ? "" : what.substr(last + 12);
+    const bool nan = read.size() >= 2 && read.back() == '\'' &&
+                     (read[read.size() - 2] == 'N' || read[read.size() - 2] == 'I');
+    GEARS_FAIL(
+        where, ": invalid JSON, ", what,
+        nan ? "; JSON has no NaN or Infinity: fix or drop the values that are not finite" : "");
   }
 }
 
@@ -44,8 +53,8 @@ void check_known_keys(const nlohmann::json& j, const std::vector<std::string>& k
     if (ok) continue;
     std::string list;
     for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    GEARS_FAIL(where, ": unknown key '", item.key(), "' (known keys: ", list,
-               "); check the spelling");
+    GEARS_FAIL(where, ": unknown key '", item.key(), "'", did_you_mean(item.key(), known),
+               "; the known keys are ", list);
   }
 }
 
@@ -55,7 +64,8 @@ void json_type_fail(const nlohmann::json& v, const std::string& path, const std:
                     const std::string& where) {
   std::string shown = v.dump();
   if (shown.size() > 60) shown = shown.substr(0, 57) + "...";
-  GEARS_FAIL(where, ": key '", path, "' must be ", expected, ", got ", v.type_name(), " ", shown);
+  GEARS_FAIL(where, ": key '", path, "' must be ", expected, ", got ",
+             v.is_null() ? std::string("null") : std::string(v.type_name()) + " " + shown);
 }
 
 const nlohmann::json* json_find(const nlohmann::json& j, const std::string& key,

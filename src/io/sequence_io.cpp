@@ -125,6 +125,8 @@ MeshData read_sequence_mesh(const std::string& sequence_path, const Sequence& se
   GEARS_CHECK(fs::exists(mesh, ec), sequence_path, ": key 'obj_mesh' is '", seq.obj_mesh, "' and ",
               mesh, " does not exist; correct the key (a relative path is read from ",
               "the folder of ", sequence_path, ")");
+  GEARS_CHECK(fs::is_regular_file(mesh, ec), sequence_path, ": key 'obj_mesh' is '", seq.obj_mesh,
+              "', and ", mesh, " is a folder; name the mesh file");
   return read_mesh(mesh, parse_length_unit(seq.obj_mesh_unit));
 }
 

@@ -41,17 +41,27 @@ double since(Clock::time_point t0) {
 Sequence read_task(const std::string& path) {
   const std::string ext = lower_extension(path);
   if (ext == ".glb" || ext == ".gltf") return task_from_gltf(path);
+  GEARS_CHECK(ext == ".json" || ext == ".npz", path,
+              ": a task is a sequence .npz, a .json with the same keys, or an animated .glb or "
+              ".gltf scene (README, \"Your own scene\")");
   if (ext != ".json") return read_sequence(path);
   const nlohmann::json j = load_json(path);
+  check_known_keys(j,
+                   {"fps", "side", "obj_mesh", "obj_mesh_unit", "obj_transl", "obj_orient",
+                    "wrist_pos", "wrist_orient", "hand_betas"},
+                   path);
   auto rows = [&](const char* key) {
-    GEARS_CHECK(j.contains(key) && j[key].is_array(), path, ": key '", key,
-                "' must be an array of [x, y, z] rows");
+    GEARS_CHECK(j.contains(key), path, ": required key '", key,
+                "' is missing; give one [x, y, z] row per frame");
+    GEARS_CHECK(j[key].is_array(), path, ": key '", key, "' must be an array of [x, y, z] rows");
     Points p(static_cast<Eigen::Index>(j[key].size()), 3);
     for (size_t t = 0; t < j[key].size(); ++t) {
       const auto& r = j[key][t];
-      GEARS_CHECK(r.is_array() && r.size() == 3, path, ": key '", key, "' row ", t,
-                  " must have 3 numbers");
-      for (int c = 0; c < 3; ++c) p(static_cast<Eigen::Index>(t), c) = r[c].get<float>();
+      const std::string row = std::string(key) + "[" + std::to_string(t) + "]";
+      GEARS_CHECK(r.is_array() && r.size() == 3, path, ": key '", row, "' must have 3 numbers");
+      for (int c = 0; c < 3; ++c)
+        p(static_cast<Eigen::Index>(t), c) =
+            detail::json_convert<float>(r[c], row + "[" + std::to_string(c) + "]", path);
     }
     return p;
   };
@@ -76,6 +86,9 @@ TriangleMesh task_object(const std::string& task_path, Sequence& task, const std
                          const std::string& unit) {
   if (!unit.empty()) task.obj_mesh_unit = unit;
   if (!mesh.empty()) {
+    std::error_code ec;
+    GEARS_CHECK(fs::is_regular_file(mesh, ec), "--mesh ", mesh,
+                fs::exists(mesh, ec) ? ": is not a file" : ": no such file; check the path");
     task.obj_mesh = fs::absolute(mesh).string();
     task.obj_verts.resize(0, 3);
     task.obj_faces.resize(0, 3);

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "gears/core/format.hpp"
 #include "gears/core/paths.hpp"
@@ -15,6 +17,17 @@ TEST(Format, FixedRoundsToTheGivenDecimals) {
   EXPECT_EQ(fixed(1.755001, 2), "1.76");
   EXPECT_EQ(fixed(12.0, 3), "12.000");
   EXPECT_EQ(fixed(std::numeric_limits<double>::quiet_NaN(), 1), "nan");
+}
+
+TEST(Format, NearestSpellingFindsTheMisspeltName) {
+  const std::vector<std::string> keys = {"fps", "side", "obj_mesh", "obj_mesh_unit", "wrist_pos"};
+  EXPECT_EQ(nearest_spelling("fsp", keys), "fps");    // one swap
+  EXPECT_EQ(nearest_spelling("sied", keys), "side");  // one swap
+  EXPECT_EQ(nearest_spelling("obj_mesh_units", keys), "obj_mesh_unit");
+  EXPECT_EQ(nearest_spelling("Wrist_Poss", keys), "wrist_pos");  // case ignored
+  EXPECT_EQ(nearest_spelling("colour", keys), "");               // nothing near
+  EXPECT_EQ(did_you_mean("sied", keys), " (did you mean 'side'?)");
+  EXPECT_EQ(did_you_mean("colour", keys), "");
 }
 
 TEST(Paths, LowerExtensionKeepsTheDotAndLowersTheCase) {
