@@ -29,7 +29,8 @@ namespace {
 
 struct BenchArgs {
   std::string task, mesh, unit, model, hand, json;
-  std::vector<std::string> cases{"synthesis", "penetration", "paper-size", "streaming"};
+  std::vector<std::string> cases{"synthesis", "penetration", "world-fit", "paper-size",
+                                 "streaming"};
   int frames = 120, repeat = 3, threads = 0;
 };
 
@@ -242,11 +243,10 @@ void add_bench_command(CLI::App& app) {
       ->needs(task);
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
-  cmd->add_option("--cases", a.cases,
-                  "Cases to run, the baseline 'synthesis' first (synthesis, penetration, "
-                  "paper-size, streaming)")
-      ->delimiter(',')
-      ->capture_default_str();
+  std::string cases_help = "Cases to run, the baseline 'synthesis' first:";
+  for (const auto& [name, what] : known_cases()) cases_help += " " + name + " (" + what + ");";
+  cases_help.back() = '.';
+  cmd->add_option("--cases", a.cases, cases_help)->delimiter(',')->capture_default_str();
   cmd->add_option("--frames", a.frames, "Frames of the benchmark mug scene (at 30 fps)")
       ->check(CLI::Range(2, 100000))
       ->excludes(task)
@@ -255,7 +255,7 @@ void add_bench_command(CLI::App& app) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   cmd->add_option("--threads", a.threads, "LibTorch threads (0: LibTorch's default)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(non_negative())
       ->capture_default_str();
   cmd->add_option("--json", a.json, "Also write the figures as JSON to this file");
   cmd->callback([] { run(a); });

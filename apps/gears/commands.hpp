@@ -31,6 +31,11 @@ struct CommandRegistration {
 /// nested ones under their parents.
 void add_registered_commands(CLI::App& app);
 
+/// Fails with "unknown command 'X' (did you mean 'Y'?)" when a word of the command line where
+/// a subcommand belongs (after the leading flags: `gears WORD`, `gears hand WORD`) names none;
+/// CLI11 alone says "A subcommand is required".
+void check_command_words(const CLI::App& app, int argc, const char* const* argv);
+
 /// --penetration-weight and --penetration-vertices of fitting's hand–object penetration term
 /// (FitOptions::w_penetration, penetration_vertices), bound to `weight` and `vertices`; `fits`
 /// says in the help which fits get it.
@@ -40,6 +45,19 @@ void add_penetration_options(CLI::App* cmd, float& weight, int& vertices, const 
 /// the file's folder must exist, and its name must end in one of `extensions` (none: any).
 /// Without it a command could run for minutes and then fail to write its result.
 CLI::Validator output_file(std::vector<std::string> extensions = {});
+
+/// Checks for a number option with messages a user can read (CLI11's PositiveNumber prints
+/// its bound, DBL_MAX, in full): a finite value > 0, ≥ 0, or ≥ `min`.
+CLI::Validator positive();
+CLI::Validator non_negative();
+CLI::Validator at_least(double min);
+
+/// A check for an input file option: it must exist, be a file, and end in one of `extensions`
+/// (case ignored); `hint` follows the message for another extension.
+CLI::Validator input_file(std::vector<std::string> extensions, std::string hint);
+
+/// A check for an output folder option (made if missing): the path must not be a file.
+CLI::Validator output_folder();
 
 }  // namespace gears::cli
 

@@ -215,9 +215,11 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--split", a.split,
                   "Split to evaluate: train, val, test, or all (every clip, e.g. of objects "
                   "that are all new to the model)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"train", "val", "test", "all"}));
   cmd->add_option("-o,--output", a.out, "Report folder (report.md, report.csv, report.json)")
-      ->required();
+      ->required()
+      ->check(output_folder());
   cmd->add_flag("--baselines", a.baselines,
                 "Also JointInitNet alone, the relaxed hand and nearest-neighbour retrieval");
   cmd->add_option("--ablations", a.ablations,
@@ -228,15 +230,19 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--iterative", a.iterative,
                   "Also the iterative-refinement ablation: the model's refinement run N times")
       ->check(CLI::Range(2, 10));
-  cmd->add_option("--max-sequences", a.max_sequences, "Evaluate the first N clips of the split");
+  cmd->add_option("--max-sequences", a.max_sequences, "Evaluate the first N clips of the split")
+      ->check(at_least(1));
   cmd->add_option("--frame-step", a.frame_step,
                   "PD, IV and contact metrics on every k-th frame (MPJPE/jitter use all)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(1));
   cmd->add_option("--voxel-pitch", a.voxel_pitch, "Voxel side of the intersection volume (m)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive());
   cmd->add_option("--retrieval-frame-step", a.retrieval_step,
                   "Every k-th training frame enters the retrieval database")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(1));
   cmd->add_flag("--no-retrieval", a.no_retrieval,
                 "With --baselines: leave out nearest-neighbour retrieval (it needs a training "
                 "split to look frames up in)");
@@ -244,7 +250,8 @@ void add_eval_command(CLI::App& app) {
                   "Dataset whose train split is the retrieval database (default: --data's; "
                   "e.g. the model's own training data when --data holds new objects)");
   cmd->add_option("--retrieval-max-sequences", a.retrieval_max,
-                  "Only the first N training clips enter the retrieval database");
+                  "Only the first N training clips enter the retrieval database")
+      ->check(at_least(1));
   cmd->add_option("--hand", a.hand,
                   "Hand model file when the dataset ships none (default: the open hand)");
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the checkpoint's)");

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <tuple>
 
 #include "commands.hpp"
 #include "export_glb.hpp"
@@ -107,9 +108,14 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
 
   RigidMeshTrack obj;
   obj.name = "object";
-  MeshData mesh = read_sequence_mesh(seq_path, seq);
-  obj.vertices = std::move(mesh.vertices);
-  obj.faces = std::move(mesh.faces);
+  if (options.object_mesh) {
+    obj.vertices = options.object_mesh->vertices;
+    obj.faces = options.object_mesh->faces;
+  } else {
+    MeshData mesh = read_sequence_mesh(seq_path, seq);
+    obj.vertices = std::move(mesh.vertices);
+    obj.faces = std::move(mesh.faces);
+  }
   if (!seq.has_embedded_mesh()) {
     obj.name = fs::path(seq.obj_mesh).parent_path().filename().string();
     if (obj.name.empty()) obj.name = fs::path(seq.obj_mesh).stem().string();
@@ -130,6 +136,18 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
     other = read_sequence(options.compare_path);
     GEARS_CHECK(other.num_frames() == T, options.compare_path, " has ", other.num_frames(),
                 " frames but ", seq_path, " has ", T, "; --compare needs the same clip");
+    // The hands are shown beside this clip's object: warn when the other clip's inputs differ.
+    for (const auto& [key, a, b] : {std::tuple{"obj_transl", &seq.obj_transl, &other.obj_transl},
+                                    std::tuple{"wrist_pos", &seq.wrist_pos, &other.wrist_pos}}) {
+      Eigen::Index frame = 0;
+      const double d = (*a - *b).rowwise().norm().maxCoeff(&frame);
+      if (d > 1e-3)
+        log_warn("export: " + options.compare_path + "'s " + key + " is " + fixed(d * 1e3, 1) +
+                 " mm from " + seq_path + "'s at frame " + std::to_string(frame) +
+                 "; --compare is meant for another hand of the same clip, and both hands are "
+                 "shown with " +
+                 seq_path + "'s object");
+    }
     inputs.push_back({options.compare_path, &other, Rgba(0.35f, 0.72f, 0.48f, 0.85f),
                       Rgba(0.9f, 0.25f, 0.2f, 1.0f)});
   }

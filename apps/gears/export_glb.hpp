@@ -7,7 +7,8 @@
 
 namespace gears {
 struct Sequence;
-}
+struct TriangleMesh;
+}  // namespace gears
 
 namespace gears::cli {
 
@@ -18,6 +19,9 @@ struct GlbExportOptions {
   bool figures = true;       ///< penetration depth and contact heat per frame
   bool step = false;         ///< no blending between frames (STEP interpolation)
   bool rig = false;          ///< hands with hand_* keys as skinned rigs (hand_rig.hpp)
+  /// The object's mesh as the caller read it already (synthesize), so that its file is not
+  /// read, and its warnings logged, twice; null: read the sequence's obj_mesh.
+  const TriangleMesh* object_mesh = nullptr;
 };
 
 /// Writes `out` (.glb) for `seq`, the sequence of the file `seq_path` (its obj_mesh is

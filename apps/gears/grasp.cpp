@@ -49,19 +49,20 @@ void add_grasp_command(CLI::App& app) {
   cmd->add_option("--count", count,
                   "grasps wanted (default 32); 0 with --kind writes the object's mesh alone "
                   "(<output>.obj, no npz), e.g. to pair it with a grasp file made elsewhere")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   cmd->add_option("--seed", seed, "random seed (same seed, same grasps)");
   cmd->add_option("--hand", hand_path, "hand file (default: the shipped open right hand)");
   cmd->add_option("--betas-std", betas_std,
-                  "σ of each hand-shape coefficient, drawn per grasp (default 0: the mean hand)");
+                  "σ of each hand-shape coefficient, drawn per grasp (default 0: the mean hand)")
+      ->check(non_negative());
   cmd->add_option("--unit", unit,
                   "unit of the mesh file: m, cm or mm (default m); the grasp file records it for "
-                  "make-data --static-grasps");
-  cmd->add_option("--batch", batch, "candidates optimised at once (default 64)")
-      ->check(CLI::PositiveNumber);
+                  "make-data --static-grasps")
+      ->check(CLI::IsMember({"m", "cm", "mm"}));
+  cmd->add_option("--batch", batch, "candidates optimised at once (default 64)")->check(positive());
   cmd->add_option("--max-batches", max_batches, "give up after this many batches (default 16)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", threads, "LibTorch threads (default 2)")->check(CLI::PositiveNumber);
+      ->check(positive());
+  cmd->add_option("--threads", threads, "LibTorch threads (default 2)")->check(positive());
   cmd->add_option("--sdf-pitch", sdf_pitch,
                   "spacing of the signed-distance grid the optimisation reads, m (default 0: "
                   "2.5 mm, finer than a mug's wall)");

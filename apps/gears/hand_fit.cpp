@@ -31,14 +31,27 @@ void add_hand_fit_command(CLI::App& hand) {
   cmd->add_option("--hand", hand_path, "hand file (default: the open hand of the side)");
   cmd->add_option("--side", side, "right or left (default: the file's 'side' key, else right)")
       ->check(CLI::IsMember({"right", "left"}));
-  cmd->add_option("--w-beta", opt.w_beta, "shape prior weight (w1)")->capture_default_str();
-  cmd->add_option("--w-pose", opt.w_pose, "pose prior weight (w2)")->capture_default_str();
-  cmd->add_option("--w-smooth", opt.w_smooth, "pose velocity weight (w3)")->capture_default_str();
+  cmd->add_option("--w-beta", opt.w_beta, "shape prior weight (w1)")
+      ->capture_default_str()
+      ->check(non_negative());
+  cmd->add_option("--w-pose", opt.w_pose, "pose prior weight (w2)")
+      ->capture_default_str()
+      ->check(non_negative());
+  cmd->add_option("--w-smooth", opt.w_smooth, "pose velocity weight (w3)")
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--w-accel", opt.w_accel, "joint acceleration weight (w4)")
-      ->capture_default_str();
-  cmd->add_option("--w-limits", opt.w_limits, "joint limit penalty weight")->capture_default_str();
-  cmd->add_option("--adam-steps", opt.adam_steps, "Adam steps")->capture_default_str();
-  cmd->add_option("--lbfgs-steps", opt.lbfgs_steps, "L-BFGS iterations")->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
+  cmd->add_option("--w-limits", opt.w_limits, "joint limit penalty weight")
+      ->capture_default_str()
+      ->check(non_negative());
+  cmd->add_option("--adam-steps", opt.adam_steps, "Adam steps")
+      ->capture_default_str()
+      ->check(non_negative());
+  cmd->add_option("--lbfgs-steps", opt.lbfgs_steps, "L-BFGS iterations")
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->callback([] {
     Npz npz = Npz::load(input);
     const auto& shape = npz.shape("joints");

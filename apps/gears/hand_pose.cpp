@@ -43,7 +43,8 @@ void add_hand_pose_command(CLI::App& hand) {
   cmd->add_option("--hand", hand_path, "hand file (default: the open hand of the side)");
   cmd->add_option("--side", side, "right or left (default: the file's 'side' key, else right)")
       ->check(CLI::IsMember({"right", "left"}));
-  cmd->add_option("--frame", frame, "pose only frame N (default: all frames; frame 0 for a mesh)");
+  cmd->add_option("--frame", frame, "pose only frame N (default: all frames; frame 0 for a mesh)")
+      ->check(non_negative());
   cmd->callback([] {
     const Npz npz = Npz::load(input);
     const MatrixXfR orient = per_frame(npz, "hand_orient", 3);

@@ -24,9 +24,11 @@ int main(int argc, char** argv) {
     gears::set_quiet(quiet);
   });
 
+  app.fallthrough();  // -q and -v after the subcommand too (gears synthesize -q ...)
   gears::cli::add_registered_commands(app);
 
   try {
+    gears::cli::check_command_words(app, argc, argv);
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version exit 0; a bad command line exits 2, like bad input below (CLI11's own

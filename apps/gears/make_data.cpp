@@ -83,7 +83,9 @@ void add_make_data_command(CLI::App& app) {
       "make-data", "Make a training dataset: objects, static grasps, sequences (paper §3.5)");
   static MakeDataArgs a;
   MakeDataOptions& o = a.opt;
-  cmd->add_option("-o,--output", o.output, "dataset folder to create (or resume)")->required();
+  cmd->add_option("-o,--output", o.output, "dataset folder to create (or resume)")
+      ->required()
+      ->check(output_folder());
   cmd->add_option("--objects", a.objects,
                   "N procedural objects (kinds cycling, 2-30 cm), or a folder of meshes");
   cmd->add_option("--kinds", o.kinds,
@@ -93,23 +95,28 @@ void add_make_data_command(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--betas-std", o.grasp.betas_std,
                   "σ of each hand-shape coefficient, drawn per grasp (0: the mean hand)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--sdf-pitch", o.grasp.sdf_pitch,
                   "signed-distance grid spacing of grasp synthesis, m (0: 2.5 mm, finer than a "
                   "mug's wall)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--unit", a.unit,
                   "unit of the mesh files in --objects DIR, and of a --static-grasps file's "
                   "mesh when the file does not record one: m, cm or mm")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"m", "cm", "mm"}));
   cmd->add_option("--static-grasps", o.static_grasps,
                   "static grasp file(s) (npz as `gears grasp` writes), one object each");
   cmd->add_option("--grasps-per-object", o.grasps_per_object,
                   "grasps synthesised per object (static files: 0 = all)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--size-transfers", o.size_transfers,
                   "resized copies of each training object, its grasps carried over (paper §4.1)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--transfer-scale", a.transfer_scale,
                   "MIN,MAX of the copies' scales, drawn log-uniformly (default 0.8,1.25)")
       ->delimiter(',');
@@ -118,7 +125,8 @@ void add_make_data_command(CLI::App& app) {
                   "the full run)")
       ->delimiter(',');
   cmd->add_option("--sequences-per-grasp", o.sequences_per_grasp, "reaches per grasp")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(1));
   cmd->add_option("--seed", o.seed, "random seed; same seed, same bytes")->capture_default_str();
   cmd->add_option("--shard", a.shard, "make only shards k with k mod N = i (array job i/N)");
   cmd->add_flag("--resume", o.resume, "finish a killed run: keep complete shards, redo the rest");
@@ -127,26 +135,34 @@ void add_make_data_command(CLI::App& app) {
   cmd->add_option("--hand", o.hand, "right hand file (default: the open hand)");
   cmd->add_option("--frames", o.sequence.approach_frames,
                   "frames of the reach, the grasp being the last")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(2));
   cmd->add_option("--carry-frames", o.sequence.carry_frames,
                   "frames of hold-and-carry after the grasp (0: none)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--reach-speed", o.sequence.reach_speed,
                   "mean reach speed, m/s (start distance = (frames-1) * speed / fps)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(positive());
   cmd->add_option("--pose-noise", o.sequence.pose_noise, "σ of the start-pose noise, rad")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--orient-noise", o.sequence.orient_noise,
                   "σ of the start-orientation noise, rad")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--max-iv", a.max_iv_cm3,
                   "drop sequences whose largest intersection volume exceeds this, cm³")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->add_option("--objects-per-shard", o.objects_per_shard, "objects per shard")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(1));
   cmd->add_option("--resolution", o.object_resolution,
                   "marching-cubes samples along a procedural object's largest extent")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(at_least(8));
   cmd->add_flag("--no-left", a.no_left, "do not add the mirrored left-hand clips");
   cmd->add_flag("--no-table-check", a.no_table,
                 "keep clips whose hand goes below the table (z < 0) the object starts on");

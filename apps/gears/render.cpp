@@ -11,10 +11,12 @@
 #include <filesystem>
 #include <iostream>
 #include <regex>
+#include <sstream>
 #include <vector>
 
 #include "commands.hpp"
 #include "gears/core/error.hpp"
+#include "gears/io/file_info.hpp"
 #include "viewer_server.hpp"
 
 extern char** environ;
@@ -42,7 +44,9 @@ void add_render_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "render", "Pictures of frames of an exported .glb (headless Chromium on the web viewer)");
   static std::string file, out, frames = "0", size = "960x720", view = "clip";
-  cmd->add_option("FILE", file, ".glb written by `gears export`")->required();
+  cmd->add_option("FILE", file, ".glb written by `gears export`")
+      ->required()
+      ->check(input_file({".glb"}, "write one with `gears export SEQ.npz -o OUT.glb`"));
   cmd->add_option("-o,--output", out, "PNG to write; several frames make one horizontal strip")
       ->required()
       ->check(output_file({".png"}));
@@ -59,6 +63,14 @@ void add_render_command(CLI::App& app) {
                 frames, "'");
     GEARS_CHECK(std::regex_match(size, std::regex(R"([1-9]\d{1,4}x[1-9]\d{1,4})")),
                 "render: --size must be WIDTHxHEIGHT, e.g. 960x720; got '", size, "'");
+    const int T = gears_glb_frames(file);
+    GEARS_CHECK(T != -1, "render: ", file,
+                " was not written by gears (no gears animation in it); render a `gears export` "
+                ".glb");
+    std::istringstream list(frames);
+    for (std::string f; std::getline(list, f, ',');)
+      GEARS_CHECK(f.size() < 10 && std::stoi(f) < T, "render: frame ", f,
+                  " is past the last frame of ", file, " (", T - 1, ")");
     const fs::path parent = fs::absolute(out).parent_path();
     GEARS_CHECK(fs::is_directory(parent), "render: cannot write ", out, ": folder ",
                 parent.string(), " does not exist");

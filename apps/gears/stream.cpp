@@ -14,6 +14,7 @@
 #include "gears/core/log.hpp"
 #include "gears/geometry/triangle_mesh.hpp"
 #include "gears/hand/default_hand.hpp"
+#include "gears/io/json.hpp"
 #include "gears/io/mesh_io.hpp"
 #include "gears/io/sequence_io.hpp"
 #include "gears/synth/streaming.hpp"
@@ -108,7 +109,7 @@ void run(const StreamArgs& a) {
   while (std::getline(std::cin, text)) {
     ++number;
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const nlohmann::json line = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+    const nlohmann::json line = parse_json(text, "stdin line " + std::to_string(number));
     GEARS_CHECK(line.is_object(), "stdin line ", number,
                 ": not a JSON object; send one frame per line, e.g. {\"wrist_pos\": [x, y, z], "
                 "\"wrist_orient\": [ax, ay, az], \"obj_transl\": [...], \"obj_orient\": [...]}");
@@ -143,7 +144,8 @@ void add_stream_command(CLI::App& app) {
       "while it keeps still), one finished frame per line on stdout ({\"frame\", \"joints\" "
       "21x3, and hand_orient, hand_pose, hand_transl, hand_betas when fitting), each at most "
       "one window (30 frames) after its input, with the input frame that made it final "
-      "(answered_at); end of input ends the stream");
+      "(answered_at; null for the frames the end of input finishes); end of input ends the "
+      "stream");
   static StreamArgs a;
   cmd->add_option("--mesh", a.mesh, "the object's mesh, in its own frame")
       ->required()
@@ -155,7 +157,7 @@ void add_stream_command(CLI::App& app) {
       ->check(CLI::IsMember({"right", "left"}))
       ->capture_default_str();
   cmd->add_option("--fps", a.fps, "frames per second of the stream")
-      ->check(CLI::PositiveNumber)
+      ->check(positive())
       ->capture_default_str();
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");

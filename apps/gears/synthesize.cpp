@@ -35,6 +35,10 @@ void run(const SynthesizeArgs& a) {
                       a.device.empty() ? std::nullopt : std::optional<std::string>(a.device));
   if (const std::string other = adapted_to_other_mesh(ckpt, mesh); !other.empty())
     log_warn("synthesize: " + other);
+  if (const int trained = ckpt.model->config().train.window; a.window && a.window != trained)
+    log_warn("synthesize: windows of " + std::to_string(a.window) +
+             " frames; the model was trained on " + std::to_string(trained) +
+             "-frame windows, and other lengths are not what it learnt");
   const HandModel hand = load_hand_or_default(a.hand, "right");
   SynthesisOptions o;
   o.fit = !a.no_fit;
@@ -69,6 +73,7 @@ void run(const SynthesizeArgs& a) {
     GlbExportOptions g;
     g.hand_path = a.hand;
     g.rig = a.rig;
+    g.object_mesh = &mesh;
     export_sequence_glb(out, a.out, a.glb, g);  // warns itself when --no-fit left no hand mesh
   }
 }
@@ -86,12 +91,14 @@ void add_synthesize_command(CLI::App& app) {
                   "Output sequence .npz (joints, joints_init, hand parameters)")
       ->required()
       ->check(output_file({".npz"}));
-  cmd->add_option("--glb", a.glb,
-                  "Also write an animated .glb of the result (as gears export OUT.npz -o GLB)")
-      ->check(output_file({".glb"}));
+  CLI::Option* glb =
+      cmd->add_option("--glb", a.glb,
+                      "Also write an animated .glb of the result (as gears export OUT.npz -o GLB)")
+          ->check(output_file({".glb"}));
   cmd->add_flag("--rig", a.rig,
                 "The --glb's hand as a skinned rig, joint rotations per frame (as gears export "
-                "--rig)");
+                "--rig)")
+      ->needs(glb);
   cmd->add_option("--model", a.model, "Checkpoint (default: the shipped model)");
   cmd->add_option("--mesh", a.mesh, "Object mesh (default: the task's obj_mesh or embedded mesh)");
   cmd->add_option("--unit", a.unit,
@@ -100,8 +107,12 @@ void add_synthesize_command(CLI::App& app) {
       ->check(CLI::IsMember({"m", "cm", "mm"}));
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the checkpoint's)");
-  cmd->add_option("--window", a.window, "Frames per window (default: the model's training window)");
-  cmd->add_option("--overlap", a.overlap, "Frames shared by neighbouring windows (default: half)");
+  cmd->add_option("--window", a.window,
+                  "Frames per window, 2 to 300 (default: the model's training window)")
+      ->check(CLI::Range(2, 300));
+  cmd->add_option("--overlap", a.overlap,
+                  "Frames shared by neighbouring windows, fewer than a window (default: half)")
+      ->check(non_negative());
   cmd->add_option("--seed", a.seed, "Seed of the cube-sensor draws");
   cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
   add_penetration_options(cmd, a.penetration_weight, a.penetration_vertices, "the hand fit");

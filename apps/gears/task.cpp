@@ -37,7 +37,8 @@ void add_task_command(CLI::App& app) {
                   "the hand: right or left (default: the side a gears rig records, else right)")
       ->check(CLI::IsMember({"right", "left"}));
   cmd->add_option("--fps", o.fps,
-                  "frames per second to sample the animation at (default: the scene's, else 30)");
+                  "frames per second to sample the animation at (default: the scene's, else 30)")
+      ->check(positive());
   cmd->callback([] {
     const Sequence task = task_from_gltf(scene, o);
     write_sequence(output, task);

@@ -140,7 +140,8 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--data", a.data, "Dataset folder (gears make-data)")->required();
   cmd->add_option("-o,--output", a.run_dir, "Run folder: checkpoints, state, log.csv, loss.svg")
-      ->required();
+      ->required()
+      ->check(output_folder());
   cmd->add_flag("--resume", a.resume, "Continue from RUN_DIR/state.pt");
   cmd->add_option("--epochs", a.epochs, "Number of epochs (default: the config's train.epochs)");
   cmd->add_option("--max-batches", a.max_batches, "Batches per epoch at most (smoke runs)");
@@ -154,7 +155,8 @@ void add_train_command(CLI::App& app) {
                   "N fold checkpoints (trained with --hold-out-fold K/N, K = 0 … N-1, same "
                   "config): the displacement stage learns from the joints of the model that "
                   "never saw each window's object")
-      ->expected(2, 64);
+      ->expected(2, 64)
+      ->check(CLI::ExistingFile);
   cmd->add_option("--init-from", a.init_from,
                   "Start from this checkpoint's weights (fine-tuning, e.g. the shipped model on "
                   "your data; same networks as --config; a new schedule)")

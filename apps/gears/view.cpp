@@ -207,10 +207,13 @@ void add_view_command(CLI::App& app) {
   static std::string file;
   static int port = 8765;
   static double seconds = 0;
-  cmd->add_option("FILE", file, ".glb written by `gears export`")->required();
+  cmd->add_option("FILE", file, ".glb written by `gears export`")
+      ->required()
+      ->check(input_file({".glb"}, "write one with `gears export SEQ.npz -o OUT.glb`"));
   cmd->add_option("--port", port, "port on 127.0.0.1 (0 = any free port)")->capture_default_str();
   cmd->add_option("--seconds", seconds, "stop after this many seconds (0 = until Ctrl-C)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   cmd->callback([] {
     ViewerServer server(find_viewer_dir() + "/dist", file, port);
     std::signal(SIGINT, on_signal);

@@ -176,13 +176,31 @@ long mesh_vertices(const nlohmann::json& doc, const nlohmann::json& node) {
 
 }  // namespace
 
+namespace {
+
+/// The scene's extras.gears of a gears export, or null.
+const nlohmann::json* gears_extras(const nlohmann::json& doc) {
+  const auto scenes = doc.find("scenes");
+  if (scenes == doc.end() || !scenes->is_array() || scenes->empty()) return nullptr;
+  const nlohmann::json& s = (*scenes)[0];
+  if (!s.contains("extras") || !s["extras"].contains("gears")) return nullptr;
+  return &s["extras"]["gears"];
+}
+
+}  // namespace
+
+int gears_glb_frames(const std::string& path) {
+  const nlohmann::json doc = gltf::read_document(path, /*with_buffers=*/false).json;
+  const nlohmann::json* g = gears_extras(doc);
+  return g ? g->value("num_frames", 0) : -1;
+}
+
 std::string describe_gears_glb(const std::string& path) {
   if (lower_extension(path) != ".glb") return "";
   const nlohmann::json doc = gltf::read_document(path, /*with_buffers=*/false).json;
-  const nlohmann::json scenes = doc.value("scenes", nlohmann::json::array());
-  if (scenes.empty() || !scenes[0].contains("extras") || !scenes[0]["extras"].contains("gears"))
-    return "";
-  const nlohmann::json& g = scenes[0]["extras"]["gears"];
+  const nlohmann::json* extras = gears_extras(doc);
+  if (!extras) return "";
+  const nlohmann::json& g = *extras;
   const int T = g.value("num_frames", 0);
   const double fps = g.value("fps", 30.0);
   std::ostringstream out;

@@ -188,7 +188,7 @@ TEST(EvalCli, BaselinesAndAblationsWriteEveryRow) {
                         (work_dir() / "bad").string(),
                     &err),
             2);
-  EXPECT_NE(err.find("split 'nope'"), std::string::npos) << err;
+  EXPECT_NE(err.find("--split: nope not in {train,val,test,all}"), std::string::npos) << err;
   EXPECT_EQ(run_cli("eval --model " + model + " --data /nonexistent/dataset -o " +
                         (work_dir() / "bad").string(),
                     &err),

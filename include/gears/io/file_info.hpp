@@ -35,6 +35,10 @@ std::string describe_checkpoint(const std::string& path);
 /// for any other extension. Throws gears::Error for a .glb that is not a binary glTF.
 std::string describe_gears_glb(const std::string& path);
 
+/// The frame count a .glb written by gears records, or -1 for a .glb gears did not write.
+/// Reads the JSON chunk alone. Throws gears::Error for a file that is not a binary glTF.
+int gears_glb_frames(const std::string& path);
+
 /// Total triangle area in m² of #V by 3 vertices and #F by 3 faces.
 double surface_area(const Points& vertices, const Faces& faces);
 
