@@ -9,8 +9,10 @@ pose as soon as gears has it. Standard library only.
 The frames here come from a task file at its frame rate (--realtime) or as fast as gears takes
 them; in a VR or teleoperation program they come from the tracker. Every frame written to gears'
 stdin is one JSON line (metres, axis-angle, world z up); gears answers each frame with one JSON
-line once it is final, at most `latency` frames later (59 at 30 fps with the shipped model: the
-30-frame window and the trajectory features' 1 s look-ahead), and the rest when stdin closes.
+line once it is final, at most 30 frames later with `gears stream`'s default `--lookahead 0`
+(one 30-frame window; 59 with `--lookahead -1`, which also waits for the trajectory features'
+1 s look-ahead), and the rest when stdin closes: those last frames have `answered_at` null, as
+no input frame made them final.
 
 Prints, per answered frame, how many frames after it arrived gears answered it (gears says which
 input frame made it final: `answered_at`), and the index fingertip's position; at the end the

@@ -154,16 +154,26 @@ TEST_F(ExampleTask, ARigExportedForAnAnimatorComesBackAsItsTask) {
   EXPECT_GE(near, 3) << ::testing::PrintToString(d);
 }
 
-// At the last frame, each fingertip's distance to the nearest vertex of the .obj mesh, moved by
-// the task's obj_transl (the scan is dense: 16k faces). Prints the five distances, in m.
+// At the last frame, each fingertip joint's signed distance to the .obj mesh, moved by the
+// task's obj_transl: to the nearest vertex (the scan is dense: 16k faces), negative when the
+// joint is behind that vertex's normal (area-weighted), i.e. inside the scan. Prints the five
+// distances, in m.
 const char* kTipToScan = R"PY(
 import json, sys
 import numpy as np
 z = np.load(sys.argv[1])
 move = np.array(json.load(open(sys.argv[2]))['obj_transl'][-1])
-V = np.array([l.split()[1:4] for l in open(sys.argv[3]) if l.startswith('v ')], float) + move
+lines = open(sys.argv[3]).read().splitlines()
+V = np.array([l.split()[1:4] for l in lines if l.startswith('v ')], float) + move
+F = np.array([[int(w.split('/')[0]) - 1 for w in l.split()[1:4]] for l in lines if l.startswith('f ')])
+face_n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+N = np.zeros_like(V)
+for k in range(3): np.add.at(N, F[:, k], face_n)
 tips = z['joints'].reshape(-1, 21, 3)[-1, 16:21]
-print(' '.join('%.4f' % d for d in np.sqrt(((tips[:, None] - V[None]) ** 2).sum(-1)).min(1)))
+d = np.sqrt(((tips[:, None] - V[None]) ** 2).sum(-1))
+near = d.argmin(1)
+sign = np.sign(((tips - V[near]) * N[near]).sum(1))
+print(' '.join('%.4f' % x for x in sign * d.min(1)))
 )PY";
 
 TEST_F(ExampleTask, TheReachTaskWrapsTheHandRoundARealScan) {
@@ -173,17 +183,20 @@ TEST_F(ExampleTask, TheReachTaskWrapsTheHandRoundARealScan) {
   const std::string task = file("task.json"), hand = file("hand.npz");
   const gears::test::CliRun made = reach_task(scan, task);
   EXPECT_NE(made.out.find("radius is 3.2 cm"), std::string::npos) << made.out;
-  gears("synthesize '" + task + "' -o '" + hand + "'");
+  // As the README runs it: with the fit's penetration term, which keeps the thumb and the little
+  // finger out of the bottle's flat side (without it they end 8 and 13 mm inside).
+  gears("synthesize '" + task + "' -o '" + hand + "' --penetration-weight 1");
   ASSERT_FALSE(HasFailure());
   const std::vector<double> d =
       tip_distances(kTipToScan, "'" + hand + "' '" + task + "' '" + scan + "'");
   ASSERT_FALSE(HasFailure());
   int near = 0;
   for (int f = 0; f < 5; ++f) {
+    EXPECT_GT(d[f], -0.002) << "fingertip " << f << " inside the scan";
     EXPECT_LT(d[f], 0.04) << "fingertip " << f << " far from the scan";
-    near += d[f] < 0.015;
+    near += d[f] < 0.01;
   }
-  EXPECT_GE(near, 3) << ::testing::PrintToString(d);  // measured: 0.8, 0.7, 1.9, 0.2, 1.3 cm
+  EXPECT_GE(near, 3) << ::testing::PrintToString(d);  // measured: 6.8, 6.5, 18.8, 4.6, 0.8 mm
 }
 
 TEST_F(ExampleTask, TheReachTaskTakesAMeshInMillimetres) {
