@@ -12,6 +12,7 @@ endif()
 
 option(GEARS_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GEARS_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
+option(GEARS_BUILD_EXAMPLES "Build the C++ examples (examples/cpp: gears as a library)" ON)
 option(GEARS_USE_TCMALLOC "Link tcmalloc into executables (DESIGN §7: the allocator decides speed)" ON)
 
 find_program(GEARS_CCACHE ccache)
@@ -36,6 +37,18 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Torch REQUIRED)
+# Added to another project (add_subdirectory, README "From C++"): the dependencies' imported
+# targets become global, since gears' targets name them (Torch's even in generator expressions
+# that the other project's programs evaluate) and imported targets are seen in this folder only.
+if(NOT CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  get_directory_property(gears_imported IMPORTED_TARGETS)
+  foreach(t ${gears_imported})
+    get_target_property(global ${t} IMPORTED_GLOBAL)
+    if(NOT global)
+      set_target_properties(${t} PROPERTIES IMPORTED_GLOBAL TRUE)
+    endif()
+  endforeach()
+endif()
 
 set(GEARS_MALLOC_LIB "")
 if(GEARS_USE_TCMALLOC)
@@ -63,6 +76,9 @@ target_link_libraries(gears_all INTERFACE ${GEARS_MODULES})
 add_library(gears::gears ALIAS gears_all)
 
 add_subdirectory(apps/gears)
+if(GEARS_BUILD_EXAMPLES)
+  add_subdirectory(examples/cpp)
+endif()
 
 if(GEARS_BUILD_TESTS)
   enable_testing()

@@ -11,3 +11,9 @@ foreach(m sensors nn data train eval synth)
 endforeach()
 gears_module_tests(e2e DEPS gears::core gears::io)
 target_compile_definitions(gears_e2e_tests PRIVATE GEARS_CMAKE="${CMAKE_COMMAND}")
+if(TARGET synthesize_task)
+  # The C++ examples (examples/cpp), run by tests/e2e/example_task_test.cpp.
+  add_dependencies(gears_e2e_tests synthesize_task stream_task)
+  target_compile_definitions(gears_e2e_tests PRIVATE
+    GEARS_EXAMPLES_DIR="$<TARGET_FILE_DIR:synthesize_task>")
+endif()

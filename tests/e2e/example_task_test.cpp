@@ -223,4 +223,63 @@ TEST_F(ExampleTask, TheReachTaskTakesAMeshInMillimetres) {
   EXPECT_NE(as_m.err.find("--unit cm or mm"), std::string::npos) << as_m.err;
 }
 
+// The largest difference of 'joints' and of 'joints_init' between two sequence files, and the
+// frame counts.
+const char* kJointDifference = R"PY(
+import sys
+import numpy as np
+a, b = np.load(sys.argv[1]), np.load(sys.argv[2])
+print(len(a['joints']), len(b['joints']), '%.3g' % np.abs(a['joints'] - b['joints']).max(),
+      '%.3g' % np.abs(a['joints_init'] - b['joints_init']).max())
+)PY";
+
+TEST_F(ExampleTask, TheCppExamplesSynthesizeAsTheCommandLineDoes) {
+#ifndef GEARS_EXAMPLES_DIR
+  GTEST_SKIP() << "built without the C++ examples (GEARS_BUILD_EXAMPLES)";
+#else
+  const fs::path bin(GEARS_EXAMPLES_DIR);
+  gears("grasp --kind bottle --size 0.2 --count 0 -o '" + file("bottle.npz") + "'");
+  reach_task(file("bottle.obj"), file("task.json"));
+  gears("synthesize '" + file("task.json") + "' -o '" + file("cli.npz") + "'");
+  // synthesize_task: the library's synthesize() with the CLI's defaults gives its result.
+  const gears::test::CliRun lib = run("'" + (bin / "synthesize_task").string() + "' '" +
+                                      file("task.json") + "' '" + file("lib.npz") + "'");
+  EXPECT_NE(lib.out.find("60 frames"), std::string::npos) << lib.out;
+  EXPECT_NE(lib.out.find("index_tip"), std::string::npos) << lib.out;  // the tips it prints
+  gears::test::write_text(file("diff.py"), kJointDifference);
+  auto difference = [&](const std::string& other) {
+    const gears::test::CliRun d =
+        run("/usr/bin/python3 '" + file("diff.py") + "' '" + file("cli.npz") + "' '" + other + "'");
+    std::istringstream in(d.out);
+    int frames_a = 0, frames_b = 0;
+    double joints = 1.0, init = 1.0;
+    EXPECT_TRUE(in >> frames_a >> frames_b >> joints >> init) << d.out;
+    EXPECT_EQ(frames_a, 60);
+    EXPECT_EQ(frames_b, 60);
+    return std::make_pair(joints, init);
+  };
+  const auto [joints, init] = difference(file("lib.npz"));
+  EXPECT_LT(joints, 1e-6);
+  EXPECT_LT(init, 1e-6);
+
+  // stream_task, waiting for every future frame: the networks' joints of offline synthesis
+  // (the fit runs per chunk of final frames, so 'joints' differ by the fit alone).
+  const gears::test::CliRun stream = run("'" + (bin / "stream_task").string() + "' '" +
+                                         file("task.json") + "' '" + file("stream.npz") + "' -1");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      stream.out, m, std::regex(R"(at most (\d+) frames after it came in \(the bound: (\d+)\))")))
+      << stream.out;
+  EXPECT_LE(std::stoi(m[1]), std::stoi(m[2]));
+  EXPECT_EQ(std::stoi(m[2]), 59);  // a 30-frame window and the features' 1 s look-ahead
+  // Equal to 1e-7 on every frame but one: the poses it pushes went through the task's float32
+  // rows, and at frame 10, where the reach begins, that rounding moves the networks' joints by
+  // 0.18 mm (`gears stream` fed the same float32-rounded poses as JSON does the same).
+  const auto [stream_joints, stream_init] = difference(file("stream.npz"));
+  EXPECT_LT(stream_init, 5e-4);
+  EXPECT_LT(stream_joints, 0.01);  // per-chunk fitting: within a centimetre everywhere
+  gears("export '" + file("stream.npz") + "' -o '" + file("stream.glb") + "'");  // a whole clip
+#endif
+}
+
 }  // namespace
