@@ -116,10 +116,7 @@ void export_sequence_glb(const Sequence& seq, const std::string& seq_path, const
     obj.vertices = std::move(mesh.vertices);
     obj.faces = std::move(mesh.faces);
   }
-  if (!seq.has_embedded_mesh()) {
-    obj.name = fs::path(seq.obj_mesh).parent_path().filename().string();
-    if (obj.name.empty()) obj.name = fs::path(seq.obj_mesh).stem().string();
-  }
+  if (!seq.has_embedded_mesh()) obj.name = object_name_of_mesh(resolve_obj_mesh(seq_path, seq));
   obj.poses = object_poses(seq);
 
   const HandModel model = load_hand_or_default(options.hand_path, seq.side);

@@ -100,9 +100,7 @@ void add_grasp_command(CLI::App& app) {
         log_warn("grasp: '" + mesh_path + "' is not closed; inside tests fall back to ray votes");
       // YCB-style folders name the object, not the file (".../025_mug/textured.obj").
       const fs::path mp(mesh_path);
-      name = mp.stem().string();
-      if ((name == "textured" || name == "model" || name == "mesh") && mp.has_parent_path())
-        name = fs::absolute(mp).parent_path().filename().string();
+      name = object_name_of_mesh(mesh_path);
       obj_mesh = fs::relative(fs::absolute(mp), out_dir).generic_string();
     }
     const HandModel hand = load_hand(hand_path, "right");
@@ -133,7 +131,9 @@ void add_grasp_command(CLI::App& app) {
                 " below the support plane); raise --max-batches or check that the mesh is "
                 "closed and in metres");
     file.obj_mesh = obj_mesh;
-    if (!mesh_path.empty() && unit != "m") file.obj_mesh_unit = unit;
+    // Always recorded, so that make-data reads the mesh in it whatever its own --unit is (a
+    // --kind object's mesh is written in metres).
+    file.obj_mesh_unit = mesh_path.empty() ? "m" : unit;
     file.object = name;
     write_static_grasps(output, file);
     log_info("grasp: " + std::to_string(K) + " grasps of '" + name + "' (" +

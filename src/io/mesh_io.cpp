@@ -276,6 +276,20 @@ bool is_mesh_file(const std::string& path) {
   return false;
 }
 
+std::string object_name_of_mesh(const std::string& path) {
+  const auto generic = [](const std::string& name, std::initializer_list<const char*> names) {
+    return std::any_of(names.begin(), names.end(), [&](const char* n) { return name == n; });
+  };
+  fs::path p = fs::absolute(fs::path(path)).lexically_normal();
+  const std::string stem = p.stem().string();
+  if (!generic(stem, {"textured", "nontextured", "model", "model_normalized", "mesh"})) return stem;
+  for (p = p.parent_path(); p.has_filename(); p = p.parent_path())
+    if (!generic(p.filename().string(),
+                 {"google_16k", "google_64k", "google_512k", "poisson", "tsdf", "models"}))
+      return p.filename().string();
+  return stem;
+}
+
 void write_mesh(const std::string& path, const Points& vertices, const Faces& faces) {
   const std::string ext = lower_extension(path);
   GEARS_CHECK(ext == ".obj" || ext == ".ply", path, ": cannot write meshes as '", ext,

@@ -339,6 +339,14 @@ TEST(MeshIo, ErrorsNameTheFile) {
   expect_fails("folder.obj", "", "not a file");
 }
 
+TEST(MeshIo, AnObjectIsNamedByItsFileOrItsScanFolder) {
+  EXPECT_EQ(object_name_of_mesh("data/objects/box-3.obj"), "box-3");
+  EXPECT_EQ(object_name_of_mesh("ycb/025_mug/textured.obj"), "025_mug");
+  EXPECT_EQ(object_name_of_mesh("/x/YCB/025_mug/google_16k/textured.obj"), "025_mug");
+  EXPECT_EQ(object_name_of_mesh("ShapeNet/02876657/1a7ba1/models/model_normalized.obj"), "1a7ba1");
+  EXPECT_EQ(object_name_of_mesh("../scans/mesh.ply"), "scans");
+}
+
 TEST(MeshIo, WritesObjAndPly) {
   ScratchDir dir;
   Points V = Points::Random(50, 3) * 0.1f;

@@ -34,12 +34,17 @@ struct MeshData {
 /// (largest bounding-box side) above 2 m or below 5 mm, which suggests another unit.
 MeshData read_mesh(const std::string& path, LengthUnit unit = LengthUnit::kMetre);
 
-/// Writes OBJ (ascii) or PLY (binary little-endian) by extension, atomically.
-/// #V by 3 vertices, #F by 3 faces. Throws gears::Error on another extension, NaN/Inf vertices
-/// or out-of-range indices.
 /// True for the extensions gears reads as meshes (.obj .ply .stl .off .gltf .glb, any case).
 bool is_mesh_file(const std::string& path);
 
+/// The object a mesh file holds, by name: the file's stem, or for the generic file names of scan
+/// sets (textured, nontextured, model, model_normalized, mesh) the folder's name, skipping the
+/// generic folders too ("YCB/025_mug/google_16k/textured.obj" → "025_mug").
+std::string object_name_of_mesh(const std::string& path);
+
+/// Writes OBJ (ascii) or PLY (binary little-endian) by extension, atomically.
+/// #V by 3 vertices, #F by 3 faces. Throws gears::Error on another extension, NaN/Inf vertices
+/// or out-of-range indices.
 void write_mesh(const std::string& path, const Points& vertices, const Faces& faces);
 
 }  // namespace gears
