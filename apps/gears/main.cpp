@@ -27,19 +27,15 @@ int main(int argc, char** argv) {
   app.fallthrough();  // -q and -v after the subcommand too (gears synthesize -q ...)
   gears::cli::add_registered_commands(app);
 
-  try {
+  return gears::run_reporting_errors([&] {
     gears::cli::check_command_words(app, argc, argv);
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; a bad command line exits 2, like bad input below (CLI11's own
-    // codes, 105 for a failed check and so on, would tell a script nothing more).
-    return app.exit(e) == 0 ? 0 : 2;
-  } catch (const gears::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "internal error: %s\n", e.what());
-    return 3;
-  }
-  return 0;
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      // --help and --version exit 0; a bad command line exits 2, like bad input (CLI11's own
+      // codes, 105 for a failed check and so on, would tell a script nothing more).
+      return app.exit(e) == 0 ? 0 : 2;
+    }
+    return 0;
+  });
 }

@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 
 #include "gears/core/error.hpp"
 #include "gears/core/sequence.hpp"
@@ -30,7 +29,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s TASK.json OUT.npz [LOOKAHEAD]\n", argv[0]);
     return 2;
   }
-  try {
+  return gears::run_reporting_errors([&] {  // bad input: "error: …" naming file, key, frame
     gears::Sequence task = gears::read_task(argv[1]);
     const gears::TriangleMesh mesh = gears::task_object(argv[1], task, "", "");
     gears::Checkpoint model = gears::load_checkpoint(gears::shipped_model("stream_task"));
@@ -61,12 +60,6 @@ int main(int argc, char** argv) {
         "%s: %d frames streamed; each answered at most %d frames after it came in "
         "(the bound: %d)\n",
         argv[2], all.num_frames(), largest_delay, stream.latency_frames());
-  } catch (const gears::Error& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "internal error: %s\n", e.what());
-    return 3;
-  }
-  return 0;
+    return 0;
+  });
 }

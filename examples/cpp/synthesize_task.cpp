@@ -8,7 +8,6 @@
 /// writes OUT.npz (for `gears export`, `gears eval`, numpy) and prints the last frame's
 /// fingertips. Link it with gears::gears (examples/cpp/CMakeLists.txt).
 #include <cstdio>
-#include <exception>
 
 #include "gears/core/error.hpp"
 #include "gears/core/joints.hpp"
@@ -27,11 +26,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s TASK.json OUT.npz\n", argv[0]);
     return 2;
   }
-  try {
+  return gears::run_reporting_errors([&] {  // bad input: "error: …" naming file, key, frame
     // The inputs: wrist and object trajectories, and the object's mesh (metres, template frame).
     gears::Sequence task = gears::read_task(argv[1]);
     const gears::TriangleMesh mesh = gears::task_object(argv[1], task, /*mesh=*/"", /*unit=*/"");
-    // The shipped model (assets/models) and the open hand of the task's side.
+    // The shipped model (assets/models) and the open right hand (a left task is mirrored to it).
     gears::Checkpoint model = gears::load_checkpoint(gears::shipped_model("synthesize_task"));
     const gears::HandModel hand = gears::load_hand_or_default("", "right");
 
@@ -46,12 +45,6 @@ int main(int argc, char** argv) {
     for (int k = gears::kNumJoints - 5; k < gears::kNumJoints; ++k)
       std::printf("%-10s %8.4f %8.4f %8.4f\n", gears::kJointNames[k], joints(k, 0), joints(k, 1),
                   joints(k, 2));
-  } catch (const gears::Error& e) {  // bad input: the message names the file, key and frame
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "internal error: %s\n", e.what());
-    return 3;
-  }
-  return 0;
+    return 0;
+  });
 }

@@ -2,6 +2,7 @@
 /// @brief gears::Error and the GEARS_CHECK macro for user-facing failures.
 #pragma once
 
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -15,6 +16,11 @@ class Error : public std::runtime_error {
  public:
   explicit Error(const std::string& message) : std::runtime_error(message) {}
 };
+
+/// Runs a program's body the way gears' programs end: returns `body`'s exit code; a
+/// gears::Error (bad input) is printed to stderr as "error: …" and gives 2, any other exception
+/// "internal error: …" and 3. For the `main` of a program that uses gears (examples/cpp).
+int run_reporting_errors(const std::function<int()>& body);
 
 namespace detail {
 template <typename... Args>
