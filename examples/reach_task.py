@@ -36,15 +36,39 @@ def smoothstep(s):
 METRES_PER_UNIT = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
 
-def obj_vertices(path, unit="m"):
-    """The vertex positions of an .obj file (its 'v x y z' lines), in metres."""
+MESH_EXTENSIONS = (".obj", ".ply", ".stl", ".off", ".gltf", ".glb")  # what gears reads
+
+
+def read_obj(path, unit="m"):
+    """The vertex positions (metres) and the polygons (vertex indices) of an .obj file."""
     s = METRES_PER_UNIT[unit]
+    vertices, polygons = [], []
     with open(path) as f:
-        return [tuple(s * float(c) for c in line.split()[1:4]) for line in f
-                if line.startswith("v ")]
+        for line in f:
+            if line.startswith("v "):
+                vertices.append(tuple(s * float(c) for c in line.split()[1:4]))
+            elif line.startswith("f "):
+                ids = [int(w.split("/")[0]) for w in line.split()[1:]]
+                polygons.append([i - 1 if i > 0 else len(vertices) + i for i in ids])
+    if not vertices:
+        raise SystemExit(f"reach_task: {path} has no vertices ('v' lines); is it an .obj mesh?")
+    return vertices, polygons
 
 
-def placement(vertices, height):
+def cross_section(vertices, polygons, z):
+    """Points of the mesh's cross-section at height z: where its edges cross the plane, and the
+    vertices within 1 cm of it (a coarse mesh may have no vertex near z at all)."""
+    points = [v for v in vertices if abs(v[2] - z) < 0.01]
+    for poly in polygons:
+        for a, b in zip(poly, poly[1:] + poly[:1]):
+            p, q = vertices[a], vertices[b]
+            if (p[2] - z) * (q[2] - z) < 0:
+                s = (z - p[2]) / (q[2] - p[2])
+                points.append(tuple(p[c] + s * (q[c] - p[c]) for c in range(3)))
+    return points
+
+
+def placement(vertices, polygons, height):
     """(offset, radius, height): the translation that puts the mesh's lowest point on z = 0 and
     the middle of its cross-section at `height` (None: 40 % of its height, at most 8 cm) over
     the origin; that cross-section's half-depth along y; the grasp height used."""
@@ -58,7 +82,9 @@ def placement(vertices, height):
         height = min(0.08, 0.4 * top)
     if not 0 < height < top:
         raise SystemExit(f"reach_task: --height {height} m is outside the object (0 to {top:.3f} m)")
-    band = [v for v in vertices if abs(v[2] - zmin - height) < 0.01]
+    band = cross_section(vertices, polygons, zmin + height)
+    if not band:
+        raise SystemExit(f"reach_task: the mesh has no surface at {height:g} m up; give --height")
     xs, ys = [v[0] for v in band], [v[1] for v in band]
     cx, cy = (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
     return [-cx, -cy, -zmin], (max(ys) - min(ys)) / 2, height
@@ -82,10 +108,23 @@ def main():
     a = ap.parse_args()
     if a.frames < 10:
         ap.error("--frames must be at least 10")
+    if not os.path.isfile(a.mesh):
+        ap.error(f"{a.mesh} " + ("is a folder" if os.path.isdir(a.mesh) else "does not exist") +
+                 "; give the object's mesh file")
+    if not a.mesh.lower().endswith(MESH_EXTENSIONS):
+        ap.error(f"{a.mesh} is not a mesh gears reads ({', '.join(MESH_EXTENSIONS)})")
+    if a.radius is not None and a.radius <= 0:
+        ap.error(f"--radius must be positive, got {a.radius:g}")
+    if a.height is not None and a.height <= 0:
+        ap.error(f"--height must be positive, got {a.height:g}")
+    out_dir = os.path.dirname(os.path.abspath(a.output))
+    if os.path.isdir(a.output) or not os.path.isdir(out_dir):
+        ap.error(f"cannot write {a.output}: " + ("it is a folder" if os.path.isdir(a.output)
+                                                 else f"folder {out_dir} does not exist"))
 
     offset, radius, height = [0.0, 0.0, 0.0], a.radius, a.height
     if a.mesh.lower().endswith(".obj"):
-        offset, mesh_radius, height = placement(obj_vertices(a.mesh, a.unit), a.height)
+        offset, mesh_radius, height = placement(*read_obj(a.mesh, a.unit), a.height)
         radius = mesh_radius if a.radius is None else a.radius
     elif a.radius is None:
         ap.error("--radius is needed for a mesh that is not an .obj file")

@@ -35,14 +35,30 @@ def main():
     p.add_argument('--no-fit', action='store_true', help='joints only (faster)')
     a = p.parse_args()
 
-    with open(a.task) as f:
-        task = json.load(f)
+    if not a.task.lower().endswith('.json'):
+        p.error('%s: give a task .json (an .npz task: gears synthesize reads it offline)' % a.task)
+    try:
+        with open(a.task) as f:
+            task = json.load(f)
+    except (OSError, ValueError) as e:
+        p.error('%s: %s' % (a.task, e))
+    missing = [k for k in ('obj_mesh', 'wrist_pos', 'wrist_orient', 'obj_transl', 'obj_orient')
+               if k not in task]
+    if missing:
+        p.error('%s: no key %s' % (a.task, ', '.join("'%s'" % k for k in missing)))
     mesh = os.path.join(os.path.dirname(os.path.abspath(a.task)), task['obj_mesh'])
     cmd = [a.gears, '-q', 'stream', '--mesh', mesh, '--side', task.get('side', 'right'),
            '--fps', str(task.get('fps', 30.0)), '--unit', task.get('obj_mesh_unit', 'm')]
+    if task.get('hand_betas'):  # the hand's known shape, as gears synthesize takes it
+        cmd += ['--betas', ','.join('%.7g' % b for b in task['hand_betas'])]
     if a.no_fit:
         cmd.append('--no-fit')
-    gears = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1)
+    try:
+        gears = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+                                 bufsize=1)
+    except OSError as e:
+        p.error('cannot run %s (%s); give the gears program with --gears, e.g. '
+                'build/apps/gears/gears' % (a.gears, e.strerror))
 
     delays, at_end = [], []
 
@@ -60,13 +76,17 @@ def main():
     reader = threading.Thread(target=read_answers)
     reader.start()
     period = 1.0 / task.get('fps', 30.0)
-    for k in range(len(task['wrist_pos'])):
-        line = {key: task[key][k] for key in ('wrist_pos', 'wrist_orient', 'obj_transl', 'obj_orient')}
-        gears.stdin.write(json.dumps(line) + '\n')
-        gears.stdin.flush()
-        if a.realtime:
-            time.sleep(period)
-    gears.stdin.close()  # end of the stream: gears answers the frames still open
+    try:
+        for k in range(len(task['wrist_pos'])):
+            line = {key: task[key][k]
+                    for key in ('wrist_pos', 'wrist_orient', 'obj_transl', 'obj_orient')}
+            gears.stdin.write(json.dumps(line) + '\n')
+            gears.stdin.flush()
+            if a.realtime:
+                time.sleep(period)
+        gears.stdin.close()  # end of the stream: gears answers the frames still open
+    except BrokenPipeError:  # gears stopped (a bad frame, a bad mesh): its message says why
+        pass
     reader.join()
     if gears.wait() != 0:
         sys.exit('stream_client: gears stream failed (its message is above)')

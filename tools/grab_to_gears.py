@@ -299,17 +299,44 @@ def load_grab(path):
     return {k: (z[k].item() if z[k].dtype == object and z[k].shape == () else z[k]) for k in z.files}
 
 
-def hand_params(h, T):
-    p = h["params"]
+class BadSequence(Exception):
+    """A GRAB sequence file that does not hold what the importer reads; the message says what."""
+
+
+def field(g, path):
+    """g["a"]["b"]... for path "a.b...", or BadSequence naming the missing key."""
+    cur = g
+    for i, key in enumerate(path.split(".")):
+        if not isinstance(cur, dict) or key not in cur:
+            raise BadSequence("no key '%s'" % ".".join(path.split(".")[: i + 1]))
+        cur = cur[key]
+    return cur
+
+
+def frames_of(g, path, T, width):
+    """The (T, width) float array at `path`, or BadSequence saying how it differs."""
+    a = np.asarray(field(g, path), np.float64)
+    if a.ndim == 0 or a.shape[0] != T or a.size != T * width:
+        raise BadSequence("'%s' has shape %s; expected (%d, %d), one row per frame of the object"
+                          % (path, a.shape, T, width))
+    return a.reshape(T, width)
+
+
+def hand_params(g, key, T):
+    p = field(g, key + ".params")
     pose = p.get("fullpose")
     if pose is None or np.asarray(pose).shape[-1] != 45:
-        pose = p.get("hand_pose")
-    pose = np.asarray(pose, np.float64).reshape(T, -1)
-    if pose.shape[1] != 45:
-        raise SystemExit("error: hand params hold a %d-D PCA pose and no 45-D 'fullpose'; "
-                         "convert with MANO's components first" % pose.shape[1])
-    return (np.asarray(p["global_orient"], np.float64).reshape(T, 3), pose,
-            np.asarray(p["transl"], np.float64).reshape(T, 3))
+        if "hand_pose" in p and np.asarray(p["hand_pose"]).shape[-1] == 45:
+            pose = p["hand_pose"]
+        else:
+            widths = {k: np.asarray(p[k]).shape[-1] for k in ("fullpose", "hand_pose") if k in p}
+            raise BadSequence("'%s.params' has no 45-D pose (%s); a PCA pose must be converted "
+                              "with MANO's components first"
+                              % (key, ", ".join("%s is %d-D" % kv for kv in widths.items())
+                                 or "neither 'fullpose' nor 'hand_pose'"))
+    return (frames_of(g, key + ".params.global_orient", T, 3),
+            frames_of({"p": {"pose": pose}}, "p.pose", T, 45),
+            frames_of(g, key + ".params.transl", T, 3))
 
 
 def main(argv=None):
@@ -327,10 +354,30 @@ def main(argv=None):
                     help="keep clips in which the hand never touches the object")
     a = ap.parse_args(argv)
 
-    right = Hand(a.hand)
+    # Everything that can be checked before any output is written.
+    if not os.path.exists(a.grab):
+        raise SystemExit("error: --grab %s does not exist" % a.grab)
+    if a.fps <= 0:
+        raise SystemExit("error: --fps must be positive, got %g" % a.fps)
+    if a.min_frames < 1:
+        raise SystemExit("error: --min-frames must be at least 1, got %d" % a.min_frames)
+    if os.path.exists(a.output) and not os.path.isdir(a.output):
+        raise SystemExit("error: -o %s is a file; give a folder to create" % a.output)
+
+    def load_hand(path, option):
+        if not os.path.isfile(path):
+            raise SystemExit("error: %s %s is not a file" % (option, path))
+        try:
+            return Hand(path)
+        except (KeyError, ValueError, OSError, IndexError) as e:
+            raise SystemExit("error: %s %s is not a hand file (DESIGN §4; %s)" % (option, path, e))
+
+    right = load_hand(a.hand, "--hand")
     if right.side != "right":
         raise SystemExit("error: --hand must be a right hand, got %s" % right.side)
-    left = Hand(a.left_hand) if a.left_hand else right.mirrored()
+    left = load_hand(a.left_hand, "--left-hand") if a.left_hand else right.mirrored()
+    if left.side != "left":
+        raise SystemExit("error: --left-hand must be a left hand, got %s" % left.side)
     if os.path.isdir(a.grab):
         files = sorted(glob.glob(os.path.join(a.grab, "*", "*.npz")))
         grab_dir = a.grab
@@ -360,61 +407,91 @@ def main(argv=None):
         os.makedirs(sdir, exist_ok=True)
         entries = []
         for f in shards[subject]:
-            g = load_grab(f)
-            obj = str(g["obj_name"])
-            rate = float(g["framerate"])
-            step = max(1, int(round(rate / a.fps)))
-            T = np.asarray(g["object"]["params"]["transl"]).shape[0]
-            idx = np.arange(0, T, step)
-            if obj not in objects:
-                mesh_file = os.path.join(mesh_root, str(g["object"]["object_mesh"]))
-                v, fc = read_mesh(mesh_file)
-                write_obj(os.path.join(a.output, "objects", obj + ".obj"), v, fc)
-                write_obj(os.path.join(a.output, "objects", obj + ".mirror.obj"),
-                          mirror_pts(v), fc[:, [0, 2, 1]])
-                objects[obj] = {"name": obj, "split": split_of(obj),
-                                "mesh": "objects/%s.obj" % obj,
-                                "mesh_mirrored": "objects/%s.mirror.obj" % obj,
-                                "source": str(g["object"]["object_mesh"])}
-            contact = np.asarray(g["contact"]["object"])[idx]
-            touch = {"right": np.isin(contact, RIGHT_HAND_PARTS).any(axis=1),
-                     "left": np.isin(contact, LEFT_HAND_PARTS).any(axis=1)}
-            o_t = np.asarray(g["object"]["params"]["transl"], np.float64)[idx]
-            o_r = np.asarray(g["object"]["params"]["global_orient"], np.float64)[idx]
-            stem = os.path.splitext(os.path.basename(f))[0]
-            for side, other, key in (("right", "left", "rhand"), ("left", "right", "lhand")):
-                orient, pose, transl = (x[idx] for x in hand_params(g[key], T))
-                for (s, e) in runs(~touch[other], a.min_frames):
-                    if not a.keep_no_contact and not touch[side][s:e].any():
-                        continue
-                    h_o, h_p, h_t = orient[s:e], pose[s:e], transl[s:e]
-                    ot, orr = o_t[s:e], o_r[s:e]
-                    mesh = "../../objects/%s.obj" % obj
-                    if side == "left":
-                        joints = mirror_pts(left.joints(betas, h_o, h_p, h_t))
-                        # transl' = M (J0_left + transl) - J0_right: the pivots differ.
-                        h_t = mirror_pts(J0l + h_t) - J0r
-                        h_o, h_p = mirror_aa(h_o), mirror_aa(h_p.reshape(-1, 3)).reshape(-1, 45)
-                        ot, orr = mirror_pts(ot), mirror_aa(orr)
-                        mesh = "../../objects/%s.mirror.obj" % obj
-                    else:
-                        joints = right.joints(betas, h_o, h_p, h_t)
-                    file = "shards/%s/%s_%s_%s_%04d.npz" % (name, subject, stem, side, s)
-                    f32 = lambda x: np.ascontiguousarray(x, np.float32)
-                    save_sequence(os.path.join(a.output, file), {
-                        "fps": np.array(rate / step), "side": np.array("right"),
-                        "obj_mesh": np.array(mesh), "obj_transl": f32(ot), "obj_orient": f32(orr),
-                        "wrist_pos": f32(joints[:, 0]), "wrist_orient": f32(h_o),
-                        "hand_betas": f32(betas), "hand_orient": f32(h_o),
-                        "hand_pose": f32(h_p), "hand_transl": f32(h_t), "joints": f32(joints)})
-                    entries.append({"file": file, "object": obj, "split": split_of(obj),
-                                    "side": "right", "frames": int(e - s),
-                                    "source": "%s/%s" % (subject, os.path.basename(f)),
-                                    "source_hand": side, "source_frames": [int(idx[s]), int(idx[e - 1])]})
+            try:
+                entries += import_sequence(f, a, name, subject, objects, mesh_root, right, left,
+                                           betas, J0r, J0l)
+            except BadSequence as e:
+                raise SystemExit("error: %s: %s; %s is incomplete (no dataset.json yet): fix or "
+                                 "leave out the file and run again" % (f, e, a.output))
         save_json(os.path.join(sdir, "index.json"),
                   {"format_version": FORMAT_VERSION, "shard": k, "sequences": entries})
         shard_list.append({"name": name, "objects": sorted({e["object"] for e in entries})})
+    finish(a, objects, shard_list, len(files))
+    return 0
 
+
+def import_sequence(f, a, name, subject, objects, mesh_root, right, left, betas, J0r, J0l):
+    """The clips of one GRAB sequence file, written into shard `name`; their index entries."""
+    entries = []
+    try:
+        g = load_grab(f)
+    except Exception as e:  # not an npz, or one numpy cannot unpickle
+        raise BadSequence("not a GRAB sequence (%s)" % e)
+    obj = str(field(g, "obj_name"))
+    rate = float(field(g, "framerate"))
+    step = max(1, int(round(rate / a.fps)))
+    if abs(rate / step - a.fps) > 1e-6 and not objects:
+        print("grab_to_gears: %g fps sequences give clips of %g fps for --fps %g (every "
+              "%d frames)" % (rate, rate / step, a.fps, step), file=sys.stderr)
+    T = np.asarray(field(g, "object.params.transl")).shape[0]
+    idx = np.arange(0, T, step)
+    if obj not in objects:
+        mesh_file = os.path.join(mesh_root, str(field(g, "object.object_mesh")))
+        if not os.path.isfile(mesh_file):
+            raise BadSequence("its object mesh %s does not exist; give the folder GRAB's "
+                              "object_mesh paths are relative to (--mesh-root)" % mesh_file)
+        v, fc = read_mesh(mesh_file)
+        write_obj(os.path.join(a.output, "objects", obj + ".obj"), v, fc)
+        write_obj(os.path.join(a.output, "objects", obj + ".mirror.obj"),
+                  mirror_pts(v), fc[:, [0, 2, 1]])
+        objects[obj] = {"name": obj, "split": split_of(obj),
+                        "mesh": "objects/%s.obj" % obj,
+                        "mesh_mirrored": "objects/%s.mirror.obj" % obj,
+                        "source": str(g["object"]["object_mesh"])}
+    contact = np.asarray(field(g, "contact.object"))
+    if contact.ndim != 2 or contact.shape[0] != T:
+        raise BadSequence("'contact.object' has shape %s; expected one row of contact labels "
+                          "per frame of the object (%d)" % (contact.shape, T))
+    contact = contact[idx]
+    touch = {"right": np.isin(contact, RIGHT_HAND_PARTS).any(axis=1),
+             "left": np.isin(contact, LEFT_HAND_PARTS).any(axis=1)}
+    o_t = frames_of(g, "object.params.transl", T, 3)[idx]
+    o_r = frames_of(g, "object.params.global_orient", T, 3)[idx]
+    stem = os.path.splitext(os.path.basename(f))[0]
+    for side, other, key in (("right", "left", "rhand"), ("left", "right", "lhand")):
+        orient, pose, transl = (x[idx] for x in hand_params(g, key, T))
+        for (s, e) in runs(~touch[other], a.min_frames):
+            if not a.keep_no_contact and not touch[side][s:e].any():
+                continue
+            h_o, h_p, h_t = orient[s:e], pose[s:e], transl[s:e]
+            ot, orr = o_t[s:e], o_r[s:e]
+            mesh = "../../objects/%s.obj" % obj
+            if side == "left":
+                joints = mirror_pts(left.joints(betas, h_o, h_p, h_t))
+                # transl' = M (J0_left + transl) - J0_right: the pivots differ.
+                h_t = mirror_pts(J0l + h_t) - J0r
+                h_o, h_p = mirror_aa(h_o), mirror_aa(h_p.reshape(-1, 3)).reshape(-1, 45)
+                ot, orr = mirror_pts(ot), mirror_aa(orr)
+                mesh = "../../objects/%s.mirror.obj" % obj
+            else:
+                joints = right.joints(betas, h_o, h_p, h_t)
+            file = "shards/%s/%s_%s_%s_%04d.npz" % (name, subject, stem, side, s)
+            f32 = lambda x: np.ascontiguousarray(x, np.float32)
+            save_sequence(os.path.join(a.output, file), {
+                "fps": np.array(rate / step), "side": np.array("right"),
+                "obj_mesh": np.array(mesh), "obj_transl": f32(ot), "obj_orient": f32(orr),
+                "wrist_pos": f32(joints[:, 0]), "wrist_orient": f32(h_o),
+                "hand_betas": f32(betas), "hand_orient": f32(h_o),
+                "hand_pose": f32(h_p), "hand_transl": f32(h_t), "joints": f32(joints)})
+            entries.append({"file": file, "object": obj, "split": split_of(obj),
+                            "side": "right", "frames": int(e - s),
+                            "source": "%s/%s" % (subject, os.path.basename(f)),
+                            "source_hand": side, "source_frames": [int(idx[s]), int(idx[e - 1])]})
+    return entries
+
+
+def finish(a, objects, shard_list, num_files):
+    """dataset.json, written last: a folder without it is an import that did not finish."""
     splits = {s: sorted(n for n, o in objects.items() if o["split"] == s)
               for s in ("train", "val", "test")}
     save_json(os.path.join(a.output, "dataset.json"), {
@@ -422,15 +499,15 @@ def main(argv=None):
         "generator": {"tool": "tools/grab_to_gears.py", "seed": 0,
                       "settings": {"fps": a.fps, "min_frames": a.min_frames,
                                    "hand": os.path.basename(a.hand),
+                                   "left_hand": os.path.basename(a.left_hand or ""),
                                    "keep_no_contact": a.keep_no_contact}},
         "hand": {"right": "hand/right.npz", "left": ""},
         "objects": [objects[n] for n in sorted(objects)], "splits": splits,
         "shards": shard_list})
     n = sum(len(json.load(open(os.path.join(a.output, "shards", s["name"], "index.json")))["sequences"])
             for s in shard_list)
-    print("grab_to_gears: %d files -> %d clips of %d objects in %s" % (len(files), n, len(objects),
+    print("grab_to_gears: %d files -> %d clips of %d objects in %s" % (num_files, n, len(objects),
                                                                        a.output))
-    return 0
 
 
 if __name__ == "__main__":

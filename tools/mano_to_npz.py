@@ -116,7 +116,7 @@ def load_mano(path):
     with open(path, "rb") as f:
         data = _Unpickler(f, encoding="latin1").load()
     if not isinstance(data, dict):
-        raise ValueError("%s: expected a dict of arrays, got %s" % (path, type(data).__name__))
+        raise ValueError("expected a dict of arrays, got %s" % type(data).__name__)
     return {k.decode("latin1") if isinstance(k, bytes) else k: v for k, v in data.items()}
 
 
@@ -138,6 +138,8 @@ def convert(src, side=None, tip_vertex_ids=None):
     out["posedirs"] = to_array(src["posedirs"], "posedirs").astype(np.float32)
     out["shapedirs"] = to_array(src["shapedirs"], "shapedirs").astype(np.float32)
     kin = to_array(src["kintree_table"], "kintree_table").astype(np.int64)
+    if kin.ndim != 2 or kin.shape[0] != 2:
+        raise ValueError("kintree_table has shape %s, expected (2, 16)" % (kin.shape,))
     # MANO stores the root's parent as uint32 max; gears writes -1.
     kin[0, kin[0] >= kin.shape[1]] = -1
     kin[0, 0] = -1
@@ -147,14 +149,18 @@ def convert(src, side=None, tip_vertex_ids=None):
             out[key] = to_array(src[key], key).astype(np.float32)
     tips = MANO_TIP_VERTEX_IDS if tip_vertex_ids is None else list(tip_vertex_ids)
     if len(tips) != 5 or min(tips) < 0 or max(tips) >= V:
-        raise ValueError("tip vertex ids %s do not fit a %d-vertex hand; pass --tip-ids" % (tips, V))
+        raise ValueError("tip vertex ids %s do not fit a %d-vertex hand; %s" % (
+            tips, V, "give ids below %d" % V if tip_vertex_ids is not None else "pass --tip-ids"))
     out["tip_vertex_ids"] = np.asarray(tips, dtype=np.int32)
     out["side"] = np.array(side or "right")
     expected = {
         "f": (None, 3), "J_regressor": (16, V), "weights": (V, 16), "posedirs": (V, 3, 135),
         "shapedirs": (V, 3, None), "kintree_table": (2, 16),
+        "hands_components": (None, 45), "hands_mean": (45,),
     }
     for key, shape in expected.items():
+        if key not in out:
+            continue  # the optional PCA keys
         got = out[key].shape
         if len(got) != len(shape) or any(s is not None and s != g for s, g in zip(shape, got)):
             raise ValueError("%s has shape %s, expected %s" % (key, got, shape))
@@ -170,14 +176,21 @@ def main(argv=None):
     ap.add_argument("--tip-ids", type=int, nargs=5, metavar="ID",
                     help="fingertip vertices thumb index middle ring pinky (default MANO's)")
     args = ap.parse_args(argv)
+    if not args.output.endswith(".npz"):
+        ap.error("-o %s: a hand file ends in .npz" % args.output)
+    out_dir = os.path.dirname(os.path.abspath(args.output))
+    if os.path.isdir(args.output) or not os.path.isdir(out_dir):
+        ap.error("cannot write %s: %s" % (args.output, "it is a folder" if os.path.isdir(args.output)
+                                          else "folder %s does not exist" % out_dir))
     side = args.side
     if side is None:
         name = os.path.basename(args.pkl).upper()
         side = "left" if "LEFT" in name else "right"
     try:
         out = convert(load_mano(args.pkl), side, args.tip_ids)
-    except (OSError, ValueError, KeyError, pickle.UnpicklingError) as e:
-        print("error: %s: %s" % (args.pkl, e), file=sys.stderr)
+    except (OSError, ValueError, KeyError, IndexError, EOFError, pickle.UnpicklingError) as e:
+        what = "the file ends early (empty or cut short)" if isinstance(e, EOFError) else e
+        print("error: %s: %s" % (args.pkl, what), file=sys.stderr)
         return 2
     tmp = args.output + ".tmp.npz"
     np.savez_compressed(tmp, **out)  # written whole, then renamed (atomic)

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "data/sequence_test_util.hpp"
 #include "gears/core/joints.hpp"
@@ -174,4 +176,36 @@ TEST(GrabImport, RoundTripOfKnownParameters) {
   }
   EXPECT_EQ(seen_right, 12);
   EXPECT_EQ(seen_left, 12);
+
+  // Bad input stops it with a message naming what is wrong, before (or without) a dataset.json:
+  // a right hand given as the left one (its clips would pose 35 cm off their joints), and a
+  // sequence file without its contact labels.
+  const std::string tool = "/usr/bin/python3 " + std::string(GEARS_SOURCE_DIR) +
+                           "/tools/grab_to_gears.py --hand " + (root / "right.npz").string();
+  const std::string err = (root / "err.txt").string();
+  auto message = [&] {
+    std::ifstream in(err);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  EXPECT_NE(run(tool + " --grab " + (root / "grab").string() + " --left-hand " +
+                (root / "right.npz").string() + " -o " + (root / "bad1").string() + " 2> " + err),
+            0);
+  EXPECT_NE(message().find("--left-hand must be a left hand, got right"), std::string::npos)
+      << message();
+  EXPECT_FALSE(fs::exists(root / "bad1"));  // refused before writing anything
+  std::ofstream((root / "drop.py").string())
+      << "import sys, numpy as np\n"
+         "z = dict(np.load(sys.argv[1], allow_pickle=True))\n"
+         "del z['contact']\n"
+         "np.savez(sys.argv[2], **z)\n";
+  fs::create_directories(root / "nocontact" / "s1");
+  ASSERT_EQ(run("/usr/bin/python3 " + (root / "drop.py").string() + " " +
+                (root / "grab/s1/mug_lift.npz").string() + " " +
+                (root / "nocontact/s1/mug_lift.npz").string()),
+            0);
+  EXPECT_NE(run(tool + " --grab " + (root / "nocontact").string() + " -o " +
+                (root / "bad2").string() + " 2> " + err),
+            0);
+  EXPECT_NE(message().find("mug_lift.npz: no key 'contact'"), std::string::npos) << message();
+  EXPECT_FALSE(fs::exists(root / "bad2" / "dataset.json"));
 }

@@ -199,6 +199,28 @@ TEST_F(ExampleTask, TheReachTaskWrapsTheHandRoundARealScan) {
   EXPECT_GE(near, 3) << ::testing::PrintToString(d);  // measured: 6.8, 6.5, 18.8, 4.6, 0.8 mm
 }
 
+TEST_F(ExampleTask, TheReachTaskReadsACoarseMeshAndRefusesWhatIsNotOne) {
+  // An 8-vertex box, 6 cm deep and 20 cm tall: no vertex lies near the 8 cm grasp height, so the
+  // cross-section comes from its edges.
+  gears::test::write_text(file("box.obj"),
+                          "v -0.04 -0.03 0\nv 0.04 -0.03 0\nv 0.04 0.03 0\nv -0.04 0.03 0\n"
+                          "v -0.04 -0.03 0.2\nv 0.04 -0.03 0.2\nv 0.04 0.03 0.2\nv -0.04 0.03 0.2\n"
+                          "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\n"
+                          "f 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n");
+  const gears::test::CliRun box = reach_task(file("box.obj"), file("box.json"));
+  EXPECT_NE(box.out.find("grasped 8.0 cm up where its radius is 3.0 cm"), std::string::npos)
+      << box.out;
+  const gears::test::CliRun missing =
+      try_run(reach_task_command(file("nothere.obj"), file("x.json")));
+  EXPECT_NE(missing.code, 0);
+  EXPECT_NE(missing.err.find("nothere.obj does not exist"), std::string::npos) << missing.err;
+  const gears::test::CliRun npz =
+      try_run(reach_task_command(file("box.json"), file("x.json"), "--radius 0.03"));
+  EXPECT_NE(npz.code, 0);
+  EXPECT_NE(npz.err.find("is not a mesh gears reads"), std::string::npos) << npz.err;
+  EXPECT_FALSE(fs::exists(file("x.json")));
+}
+
 TEST_F(ExampleTask, TheReachTaskTakesAMeshInMillimetres) {
   // The same scan written in mm: with --unit mm the task places it as the metre file, and tells
   // gears the unit; without, the script stops and names the option.

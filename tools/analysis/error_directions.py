@@ -129,8 +129,8 @@ def main():
                     help='first frame of the split table (the whole clip counts in the first)')
     ap.add_argument('--cache', default=os.path.join(tempfile.gettempdir(), 'gears-error-directions'),
                     help='where the raw joints of each clip are kept between runs')
-    ap.add_argument('--gears', default=DEFAULT_GEARS)
-    ap.add_argument('--model', default=None)
+    ap.add_argument('--gears', default=DEFAULT_GEARS, help='the gears program (default: the build)')
+    ap.add_argument('--model', default=None, help='checkpoint (default: the shipped model)')
     args = ap.parse_args()
     clips = split_clips(args.data, args.split)
     clips = [clips[i] for i in np.linspace(0, len(clips) - 1, min(args.clips, len(clips))).astype(int)]

@@ -6,6 +6,8 @@ import os
 import subprocess
 import tempfile
 
+import sys
+
 import numpy as np
 
 DEFAULT_GEARS = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'build',
@@ -20,3 +22,8 @@ def posed_joints(gears, **hand_keys):
         np.savez(params, **{k: np.asarray(v, dtype=np.float32) for k, v in hand_keys.items()})
         subprocess.run([gears, '-q', 'hand', 'pose', params, '-o', out], check=True)
         return np.load(out)['joints'].reshape(-1, 21, 3)
+
+
+if __name__ == '__main__':
+    sys.exit('hand_pose_cli.py is a module of the analysis tools in this folder (posed_joints), '
+             'not a program; run error_directions.py or reach_floor.py')

@@ -3,9 +3,9 @@
 
     /usr/bin/python3 tools/analysis/object_adaptation_table.py OUT
 """
+import argparse
 import json
 import pathlib
-import sys
 
 ROWS = [("shipped", "gears", "gears (shipped)"),
         ("shipped", "JointInitNet alone", "JointInitNet alone"),
@@ -56,4 +56,6 @@ def main(out):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("out", help="the OUT folder of tools/analysis/object_adaptation.sh")
+    main(ap.parse_args().out)

@@ -7,7 +7,7 @@ largest delay between a frame's arrival and its answer, for several L on a datas
 Every `--clips`-th right-hand clip of the test split (objects never seen in training) is piped
 through `gears stream` frame by frame with the clip's hand shape (--betas), as a live user with a
 calibrated hand would; fitting on unless --no-fit. Session 24 measured (runs/s22/data, 24 clips):
-fitted, L = 30 (all: equal to offline synthesis) 4.97 mm and 58 frames, L = 15 4.97 mm and 43,
+fitted, L = -1 (all: equal to offline synthesis) 4.97 mm and 58 frames, L = 15 4.97 mm and 43,
 L = 0 4.96 mm and 29.
 """
 import argparse
@@ -17,6 +17,8 @@ import os
 import subprocess
 
 import numpy as np
+
+from hand_pose_cli import DEFAULT_GEARS
 
 
 def test_clips(data, count):
@@ -46,10 +48,11 @@ def stream(gears, clip, lookahead, fit):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--data', required=True, help='a gears dataset (make-data)')
-    p.add_argument('--clips', type=int, default=24)
-    p.add_argument('--gears', default='gears')
-    p.add_argument('--lookahead', type=int, nargs='+', default=[-1, 15, 0])
-    p.add_argument('--no-fit', action='store_true')
+    p.add_argument('--clips', type=int, default=24, help='test clips, spread over the split')
+    p.add_argument('--gears', default=DEFAULT_GEARS, help='the gears program (default: the build)')
+    p.add_argument('--lookahead', type=int, nargs='+', default=[-1, 15, 0],
+                   help='values of gears stream --lookahead to measure (-1: all future frames)')
+    p.add_argument('--no-fit', action='store_true', help='joints of the networks, no hand fit')
     a = p.parse_args()
     clips = test_clips(a.data, a.clips)
     print('| lookahead | MPJPE (mm) | largest delay (frames) |\n|---:|---:|---:|')
