@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "gears/core/error.hpp"
+#include "gears/core/log.hpp"
 #include "gears/geometry/triangle_mesh.hpp"
 #include "gears/io/file_info.hpp"
 #include "gears/io/mesh_io.hpp"
@@ -76,7 +77,10 @@ void run_info(const std::string& path, const std::string& unit) {
         std::cout << animation;
         return;
       }
-      const MeshData mesh = read_mesh(path, parse_length_unit(unit));
+      const MeshData mesh = [&] {
+        const ScopedLogLevel summary_says_it(LogLevel::kError);  // its warnings are listed below
+        return read_mesh(path, parse_length_unit(unit));
+      }();
       std::cout << describe_mesh(path, mesh);
       print_mesh_geometry_checks(mesh, std::cout);
       return;

@@ -29,6 +29,20 @@ void set_log_level(LogLevel level) {
   logger().set_level(map[static_cast<int>(level)]);
 }
 
+LogLevel log_level() {
+  switch (logger().level()) {
+    case spdlog::level::trace:
+    case spdlog::level::debug:
+      return LogLevel::kDebug;
+    case spdlog::level::info:
+      return LogLevel::kInfo;
+    case spdlog::level::warn:
+      return LogLevel::kWarn;
+    default:
+      return LogLevel::kError;
+  }
+}
+
 bool quiet() {
   return g_quiet.load();
 }

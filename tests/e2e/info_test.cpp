@@ -81,6 +81,13 @@ TEST_F(InfoTest, SummarisesAMesh) {
   const CliRun mm = gears("info --unit mm '" + file("mm.obj") + "'");
   ASSERT_EQ(mm.code, 0) << mm.err;
   EXPECT_TRUE(contains(mm.out, "extent    0.1 x 0.1 x 0.1 m")) << mm.out;
+
+  // What reading a mesh warns of is in the summary, once: not logged on stderr as well.
+  write("degenerate.obj", cube_obj(0.05f) + "f 1 1 2\n");
+  const CliRun deg = gears("info '" + file("degenerate.obj") + "'");
+  ASSERT_EQ(deg.code, 0) << deg.err;
+  EXPECT_TRUE(contains(deg.out, "removed 1 degenerate faces")) << deg.out;
+  EXPECT_FALSE(contains(deg.err, "degenerate")) << deg.err;
 }
 
 TEST_F(InfoTest, SummarisesTheShippedCheckpoint) {

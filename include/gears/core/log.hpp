@@ -10,6 +10,23 @@ enum class LogLevel { kDebug, kInfo, kWarn, kError };
 
 /// Sets the minimum level printed; --quiet maps to kWarn, --verbose to kDebug.
 void set_log_level(LogLevel level);
+/// The minimum level printed now.
+LogLevel log_level();
+
+/// Raises the minimum level printed to at least `level` while it lives (e.g. when a command
+/// prints the warnings of what it reads itself), then restores it.
+class ScopedLogLevel {
+ public:
+  explicit ScopedLogLevel(LogLevel level) : m_was(log_level()) {
+    if (level > m_was) set_log_level(level);
+  }
+  ~ScopedLogLevel() { set_log_level(m_was); }
+  ScopedLogLevel(const ScopedLogLevel&) = delete;
+  ScopedLogLevel& operator=(const ScopedLogLevel&) = delete;
+
+ private:
+  LogLevel m_was;
+};
 /// True when --quiet was given: progress bars stay silent.
 bool quiet();
 void set_quiet(bool q);
