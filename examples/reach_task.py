@@ -113,10 +113,12 @@ def main():
                  "; give the object's mesh file")
     if not a.mesh.lower().endswith(MESH_EXTENSIONS):
         ap.error(f"{a.mesh} is not a mesh gears reads ({', '.join(MESH_EXTENSIONS)})")
-    if a.radius is not None and a.radius <= 0:
-        ap.error(f"--radius must be positive, got {a.radius:g}")
-    if a.height is not None and a.height <= 0:
-        ap.error(f"--height must be positive, got {a.height:g}")
+    if a.radius is not None and not 0 < a.radius < 1:
+        ap.error(f"--radius is in metres, from 0 to 1 m (a hand-held object), got {a.radius:g}")
+    if a.height is not None and not 0 < a.height < 2:
+        ap.error(f"--height is in metres, from 0 to 2 m, got {a.height:g}")
+    if not a.output.lower().endswith(".json"):
+        ap.error(f"-o {a.output}: the task is written as JSON; name it .json")
     out_dir = os.path.dirname(os.path.abspath(a.output))
     if os.path.isdir(a.output) or not os.path.isdir(out_dir):
         ap.error(f"cannot write {a.output}: " + ("it is a folder" if os.path.isdir(a.output)

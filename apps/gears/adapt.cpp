@@ -69,7 +69,7 @@ void add_adapt_command(CLI::App& app) {
                   "work folder: the clips and the training run, kept so that a killed run "
                   "resumes (default: OUT.ckpt.work; remove it to start over with other "
                   "settings)");
-  cmd->add_option("--threads", o.threads, "torch threads (default: all cores)");
+  cmd->add_option("--threads", o.threads, "torch threads (default: all cores)")->check(at_least(1));
   cmd->callback([] { run(a); });
 }
 

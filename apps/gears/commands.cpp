@@ -87,8 +87,11 @@ CLI::Validator output_file(std::vector<std::string> extensions) {
         if (fs::is_directory(p, ec))
           return "cannot write '" + path + "': it is a folder; give a file name";
         if (!p.parent_path().empty() && !fs::is_directory(p.parent_path(), ec))
-          return "cannot write '" + path + "': folder '" + p.parent_path().string() +
-                 "' does not exist; create it first";
+          return "cannot write '" + path + "': " +
+                 (fs::exists(p.parent_path(), ec)
+                      ? "'" + p.parent_path().string() + "' is a file, not a folder"
+                      : "folder '" + p.parent_path().string() +
+                            "' does not exist; create it first");
         return std::string();
       },
       extensions.empty() ? "OUTPUT" : "OUTPUT (" + list + ")");
@@ -151,6 +154,10 @@ CLI::Validator output_folder() {
         std::error_code ec;
         if (fs::exists(path, ec) && !fs::is_directory(path, ec))
           return "'" + path + "' is a file, and this output is a folder; give a folder's name";
+        for (fs::path up = fs::path(path).parent_path(); !up.empty() && up != up.root_path();
+             up = up.parent_path())
+          if (fs::exists(up, ec) && !fs::is_directory(up, ec))
+            return "cannot make '" + path + "': '" + up.string() + "' is a file";
         return std::string();
       },
       "FOLDER");

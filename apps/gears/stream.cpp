@@ -113,6 +113,8 @@ void run(const StreamArgs& a) {
     GEARS_CHECK(line.is_object(), "stdin line ", number,
                 ": not a JSON object; send one frame per line, e.g. {\"wrist_pos\": [x, y, z], "
                 "\"wrist_orient\": [ax, ay, az], \"obj_transl\": [...], \"obj_orient\": [...]}");
+    check_known_keys(line, {"wrist_pos", "wrist_orient", "obj_transl", "obj_orient"},
+                     "stdin line " + std::to_string(number));
     GEARS_CHECK(line.contains("wrist_pos") && line.contains("wrist_orient"), "stdin line ", number,
                 ": a frame needs 'wrist_pos' and 'wrist_orient'");
     const Vec3d wrist_pos = vec3(line, "wrist_pos", Vec3d::Zero(), number);

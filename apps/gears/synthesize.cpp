@@ -111,8 +111,8 @@ void add_synthesize_command(CLI::App& app) {
                   "Frames per window, 2 to 300 (default: the model's training window)")
       ->check(CLI::Range(2, 300));
   cmd->add_option("--overlap", a.overlap,
-                  "Frames shared by neighbouring windows, fewer than a window (default: half)")
-      ->check(non_negative());
+                  "Frames shared by neighbouring windows, fewer than a window (default -1: half)")
+      ->check(at_least(-1));
   cmd->add_option("--seed", a.seed, "Seed of the cube-sensor draws");
   cmd->add_flag("--no-fit", a.no_fit, "Skip hand fitting: joints only");
   add_penetration_options(cmd, a.penetration_weight, a.penetration_vertices, "the hand fit");

@@ -143,8 +143,10 @@ void add_train_command(CLI::App& app) {
       ->required()
       ->check(output_folder());
   cmd->add_flag("--resume", a.resume, "Continue from RUN_DIR/state.pt");
-  cmd->add_option("--epochs", a.epochs, "Number of epochs (default: the config's train.epochs)");
-  cmd->add_option("--max-batches", a.max_batches, "Batches per epoch at most (smoke runs)");
+  cmd->add_option("--epochs", a.epochs, "Number of epochs (default: the config's train.epochs)")
+      ->check(at_least(1));
+  cmd->add_option("--max-batches", a.max_batches, "Batches per epoch at most (smoke runs)")
+      ->check(at_least(1));
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the config's)");
   cmd->add_flag("--init-only", a.init_only,
                 "Train the JointInitNet alone (displacement stage off), e.g. a fold model");
@@ -164,7 +166,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_flag("--freeze-init", a.freeze_init,
                 "Keep the JointInitNet as it is (with --init-from: as the checkpoint has it) and "
                 "train the displacement stage alone");
-  cmd->add_option("--threads", a.threads, "Torch threads per process (default: cores / processes)");
+  cmd->add_option("--threads", a.threads, "Torch threads per process (default: cores / processes)")
+      ->check(at_least(1));
   cmd->add_option("--hand", a.hand,
                   "Right-hand model file for the IK template and the clips' hand_betas (default: "
                   "the dataset's hand, else the open hand)");

@@ -2,6 +2,8 @@
 /// @brief Sequence accessors and validation.
 #include "gears/core/sequence.hpp"
 
+#include <cmath>
+
 #include "gears/core/error.hpp"
 #include "gears/core/joints.hpp"
 
@@ -35,11 +37,14 @@ void check_rows(const M& m, int T, const std::string& where, const char* key, bo
 }
 
 /// Positions (metres) must also stay within ±kMaxSceneCoordinate.
-void check_positions(const Points& m, const std::string& where, const char* key) {
+template <typename M>
+void check_positions(const M& m, const std::string& where, const char* key) {
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
-    const double a = m.row(r).cwiseAbs().maxCoeff();
-    GEARS_CHECK(a <= kMaxSceneCoordinate, where, ": key '", key, "' has a coordinate of ", a,
-                " m at frame ", r, "; positions are metres, within ±", kMaxSceneCoordinate,
+    Eigen::Index c = 0;
+    m.row(r).cwiseAbs().maxCoeff(&c);
+    const double v = m(r, c);
+    GEARS_CHECK(std::abs(v) <= kMaxSceneCoordinate, where, ": key '", key, "' has a coordinate of ",
+                v, " m at frame ", r, "; positions are metres, within ±", kMaxSceneCoordinate,
                 " m of the origin (was the scene written in another unit?)");
   }
 }
@@ -62,6 +67,10 @@ void Sequence::validate(const std::string& where) const {
   check_rows(obj_orient, T, where, "obj_orient", false);
   check_positions(wrist_pos, where, "wrist_pos");
   check_positions(obj_transl, where, "obj_transl");
+  check_positions(hand_transl, where, "hand_transl");
+  check_positions(joints, where, "joints");
+  check_positions(joints_init, where, "joints_init");
+  check_positions(verts, where, "verts");
   check_rows(hand_orient, T, where, "hand_orient", true);
   check_rows(hand_pose, T, where, "hand_pose", true);
   check_rows(hand_transl, T, where, "hand_transl", true);

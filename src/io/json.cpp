@@ -29,6 +29,11 @@ nlohmann::json parse_json(const std::string& text, const std::string& where) {
     GEARS_FAIL(
         where, ": invalid JSON, ", what,
         nan ? "; JSON has no NaN or Infinity: fix or drop the values that are not finite" : "");
+  } catch (const nlohmann::json::out_of_range& e) {  // "number overflow parsing '1e400'"
+    std::string what = e.what();
+    const size_t pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    GEARS_FAIL(where, ": invalid JSON, ", what, "; numbers must fit a double");
   }
 }
 

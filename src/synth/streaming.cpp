@@ -106,10 +106,13 @@ Sequence StreamingSynthesizer::push(const RigidTransform& wrist, const RigidTran
   Impl& s = *m;
   GEARS_CHECK(!s.finished, "streaming synthesis: push after finish()");
   const int t = s.frames();
-  for (const RigidTransform* p : {&wrist, &object})
-    GEARS_CHECK(is_plausible_position(p->t) && is_rotation(p->R, 1e-3),
-                "streaming synthesis: frame ", t, " has a position that is not finite or beyond ±",
-                kMaxSceneCoordinate, " m, or a rotation that is not orthonormal");
+  for (const auto& [p, what] : {std::pair{&wrist, "wrist"}, std::pair{&object, "object"}}) {
+    GEARS_CHECK(is_plausible_position(p->t), "streaming synthesis: frame ", t, ": the ", what,
+                " position (", p->t.transpose(), ") is not finite or beyond ±", kMaxSceneCoordinate,
+                " m");
+    GEARS_CHECK(is_rotation(p->R, 1e-3), "streaming synthesis: frame ", t, ": the ", what,
+                " rotation is not orthonormal");
+  }
   auto append = [t](Points& m3, const Vec3d& v) {
     m3.conservativeResize(t + 1, 3);
     m3.row(t) = v.cast<float>().transpose();

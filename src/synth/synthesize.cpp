@@ -65,6 +65,9 @@ Sequence read_task(const std::string& path) {
     }
     return p;
   };
+  GEARS_CHECK(j.contains("obj_mesh"), path,
+              ": required key 'obj_mesh' is missing; name the object's mesh file (relative to "
+              "the task)");
   Sequence s;
   s.fps = get_or<double>(j, "fps", 30.0, path);
   s.side = get_or<std::string>(j, "side", "right", path);
@@ -103,10 +106,11 @@ Sequence synthesize(const Sequence& task, const TriangleMesh& mesh_in, Checkpoin
   SynthesisTimings times;
   task.validate("task");
   for (int t = 0; t < task.num_frames(); ++t) {
-    for (const Points* rot : {&task.wrist_orient, &task.obj_orient}) {
-      GEARS_CHECK(rot->row(t).norm() < 1e3, "task: a rotation at frame ", t,
-                  " is not a valid axis-angle vector");
-    }
+    for (const auto& [rot, key] :
+         {std::pair{&task.wrist_orient, "wrist_orient"}, std::pair{&task.obj_orient, "obj_orient"}})
+      GEARS_CHECK(rot->row(t).norm() < 1e3, "task: key '", key, "' at frame ", t, " is ",
+                  rot->row(t).norm(),
+                  " rad long; an axis-angle vector is its angle (rad) times its unit axis");
   }
   const ModelConfig& config = ckpt.model->config();
   const Eigen::VectorXf& betas =

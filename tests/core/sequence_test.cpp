@@ -79,6 +79,16 @@ TEST(Sequence, APositionBeyondAKilometreIsRefusedNamingKeyAndFrame) {
   EXPECT_THROW(s.validate("clip.npz"), Error);
   s.obj_transl(3, 0) = -999.0f;  // within the bound
   EXPECT_NO_THROW(s.validate("clip.npz"));
+  // The hand's keys too (an export of them crashed Embree), with the coordinate's sign.
+  s.joints(1, 40) = -5e3f;
+  try {
+    s.validate("clip.npz");
+    ADD_FAILURE() << "validate took joints 5 km away";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("key 'joints' has a coordinate of -5000 m at frame 1"),
+              std::string::npos)
+        << e.what();
+  }
   EXPECT_TRUE(is_plausible_position(Vec3d(kMaxSceneCoordinate, 0, 0)));
   EXPECT_FALSE(is_plausible_position(Vec3d(0, 0, 1.01 * kMaxSceneCoordinate)));
   EXPECT_FALSE(is_plausible_position(Vec3d(0, std::nan(""), 0)));

@@ -68,6 +68,10 @@ TEST_F(CommandLine, AnOutputOfTheWrongKindIsRefusedBeforeAnyWork) {
                  "is a file, and this output is a folder");
   expect_refused("train --data d -o '" + file("a.file") + "'",
                  "is a file, and this output is a folder");
+  expect_refused("eval --data d -o '" + file("a.file") + "/report'",
+                 "'" + file("a.file") + "' is a file");
+  expect_refused("synthesize t.json -o '" + file("a.file") + "/s.npz'",
+                 "'" + file("a.file") + "' is a file, not a folder");
 }
 
 TEST_F(CommandLine, TheViewerTakesAGlbAndNothingElse) {
@@ -102,6 +106,9 @@ TEST_F(CommandLine, AMisspeltTaskKeyIsNamedWithTheKeyItMeant) {
                               "wrist_orient": [[0, 0, 0]]})");
   expect_refused("synthesize '" + file("far.json") + "' -o '" + file("s.npz") + "'",
                  "key 'wrist_pos' has a coordinate of 1e+20 m at frame 0");
+  gears::test::write_text(file("big.json"), R"({"wrist_pos": [[0, 1e400, 0]]})");
+  expect_refused("synthesize '" + file("big.json") + "' -o '" + file("s.npz") + "'",
+                 "numbers must fit a double");
   expect_refused("synthesize '" + file("far.txt") + "' -o '" + file("s.npz") + "'",
                  "a task is a sequence .npz, a .json with the same keys, or an animated .glb");
 }
