@@ -19,7 +19,9 @@
 
 #include "commands.hpp"
 #include "gears/core/error.hpp"
+#include "gears/core/log.hpp"
 #include "gears/core/paths.hpp"
+#include "gears/io/file_info.hpp"
 #include "viewer_server.hpp"
 
 namespace fs = std::filesystem;
@@ -215,6 +217,11 @@ void add_view_command(CLI::App& app) {
       ->capture_default_str()
       ->check(non_negative());
   cmd->callback([] {
+    // A binary glTF (throws for one that is not); gears' own exports carry its animation.
+    if (gears_glb_frames(file) == -1)
+      log_warn("view: " + file +
+               " was not written by `gears export`; the viewer shows gears' "
+               "animations and may show nothing of it");
     ViewerServer server(find_viewer_dir() + "/dist", file, port);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

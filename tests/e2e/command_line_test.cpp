@@ -82,6 +82,8 @@ TEST_F(CommandLine, TheViewerTakesAGlbAndNothingElse) {
                  "is not a .glb file");
   expect_refused("view '" + m_dir.path().string() + "'", "is a folder, not a file");
   expect_refused("view '" + file("missing.glb") + "'", "does not exist");
+  gears::test::write_text(file("junk.glb"), "not a glTF");
+  expect_refused("view '" + file("junk.glb") + "' --seconds 1", "not a binary glTF");
 }
 
 TEST_F(CommandLine, AMisspeltTaskKeyIsNamedWithTheKeyItMeant) {
