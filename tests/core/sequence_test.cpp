@@ -62,33 +62,33 @@ TEST(Sequence, AppendingAPieceWithoutTheHandIsRefused) {
   }
 }
 
+/// What validate() says of `s`, or "" when it takes it.
+std::string validation_error(const Sequence& s) {
+  try {
+    s.validate("clip.npz");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(Sequence, APositionBeyondAKilometreIsRefusedNamingKeyAndFrame) {
   Sequence s = frames(0, 4, false);
-  EXPECT_NO_THROW(s.validate("clip.npz"));
+  EXPECT_EQ(validation_error(s), "");
   s.wrist_pos(2, 1) = 1e20f;  // finite, but the sensors' nearest-point queries overflow on it
-  try {
-    s.validate("clip.npz");
-    ADD_FAILURE() << "validate took a wrist 1e20 m away";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("key 'wrist_pos' has a coordinate of 1e+20 m at frame 2"),
-              std::string::npos)
-        << e.what();
-  }
+  EXPECT_NE(validation_error(s).find("key 'wrist_pos' has a coordinate of 1e+20 m at frame 2"),
+            std::string::npos)
+      << validation_error(s);
   s = frames(0, 4, false);
   s.obj_transl(3, 0) = -2.0e3f;
-  EXPECT_THROW(s.validate("clip.npz"), Error);
+  EXPECT_NE(validation_error(s), "");
   s.obj_transl(3, 0) = -999.0f;  // within the bound
-  EXPECT_NO_THROW(s.validate("clip.npz"));
+  EXPECT_EQ(validation_error(s), "");
   // The hand's keys too (an export of them crashed Embree), with the coordinate's sign.
   s.joints(1, 40) = -5e3f;
-  try {
-    s.validate("clip.npz");
-    ADD_FAILURE() << "validate took joints 5 km away";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("key 'joints' has a coordinate of -5000 m at frame 1"),
-              std::string::npos)
-        << e.what();
-  }
+  EXPECT_NE(validation_error(s).find("key 'joints' has a coordinate of -5000 m at frame 1"),
+            std::string::npos)
+      << validation_error(s);
   EXPECT_TRUE(is_plausible_position(Vec3d(kMaxSceneCoordinate, 0, 0)));
   EXPECT_FALSE(is_plausible_position(Vec3d(0, 0, 1.01 * kMaxSceneCoordinate)));
   EXPECT_FALSE(is_plausible_position(Vec3d(0, std::nan(""), 0)));
