@@ -34,13 +34,8 @@ struct StreamArgs {
 /// Key `key` of an input line as 3 numbers, or `fallback` when the line leaves it out.
 Vec3d vec3(const nlohmann::json& line, const char* key, const Vec3d& fallback, long number) {
   if (!line.contains(key)) return fallback;
-  const nlohmann::json& v = line[key];
-  GEARS_CHECK(
-      v.is_array() && v.size() == 3 && v[0].is_number() && v[1].is_number() && v[2].is_number(),
-      "stdin line ", number, ": key '", key, "' must be 3 numbers, got ", v.dump());
-  const Vec3d x(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
-  GEARS_CHECK(x.allFinite(), "stdin line ", number, ": key '", key, "' is not finite");
-  return x;
+  const auto x = json_triple(line[key], key, "stdin line " + std::to_string(number));
+  return Vec3d(x[0], x[1], x[2]);  // finite: JSON has no NaN, and parse_json refuses overflow
 }
 
 /// Floats as JSON numbers of 7 significant digits (a float's), "0.08" rather than the double

@@ -12,16 +12,25 @@
 
 namespace gears {
 
+namespace {
+
+/// An nlohmann exception's message without its "[json.exception.parse_error.101] " prefix.
+std::string message_of(const nlohmann::json::exception& e) {
+  const std::string what = e.what();
+  const size_t pos = what.find("] ");
+  return pos == std::string::npos ? what : what.substr(pos + 2);
+}
+
+}  // namespace
+
 nlohmann::json parse_json(const std::string& text, const std::string& where) {
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    // e.what() reads "[json.exception.parse_error.101] parse error at line 3, column 7: ...".
-    std::string what = e.what();
-    const size_t pos = what.find("] ");
-    if (pos != std::string::npos) what = what.substr(pos + 2);
-    // NaN and Infinity are not JSON (Python's json.dump writes them unless allow_nan=False);
-    // the parser stops at their first letter: "...; last read: '1, N'".
+    // "parse error at line 3, column 7: ...". NaN and Infinity are not JSON (Python's json.dump
+    // writes them unless allow_nan=False); the parser stops at their first letter: "...; last
+    // read: '1, N'".
+    const std::string what = message_of(e);
     const size_t last = what.rfind("last read: '");
     const std::string read = last == std::string::npos ? "" : what.substr(last + 12);
     const bool nan = read.size() >= 2 && read.back() == '\'' &&
@@ -30,10 +39,7 @@ nlohmann::json parse_json(const std::string& text, const std::string& where) {
         where, ": invalid JSON, ", what,
         nan ? "; JSON has no NaN or Infinity: fix or drop the values that are not finite" : "");
   } catch (const nlohmann::json::out_of_range& e) {  // "number overflow parsing '1e400'"
-    std::string what = e.what();
-    const size_t pos = what.find("] ");
-    if (pos != std::string::npos) what = what.substr(pos + 2);
-    GEARS_FAIL(where, ": invalid JSON, ", what, "; numbers must fit a double");
+    GEARS_FAIL(where, ": invalid JSON, ", message_of(e), "; numbers must fit a double");
   }
 }
 
@@ -61,6 +67,19 @@ void check_known_keys(const nlohmann::json& j, const std::vector<std::string>& k
     GEARS_FAIL(where, ": unknown key '", item.key(), "'", did_you_mean(item.key(), known),
                "; the known keys are ", list);
   }
+}
+
+std::array<double, 3> json_triple(const nlohmann::json& v, const std::string& path,
+                                  const std::string& where) {
+  if (!v.is_array() || v.size() != 3) {
+    std::string shown = v.dump();
+    if (shown.size() > 60) shown = shown.substr(0, 57) + "...";
+    GEARS_FAIL(where, ": key '", path, "' must be 3 numbers [x, y, z], got ", shown);
+  }
+  std::array<double, 3> out{};
+  for (size_t c = 0; c < 3; ++c)
+    out[c] = detail::json_convert<double>(v[c], path + "[" + std::to_string(c) + "]", where);
+  return out;
 }
 
 namespace detail {

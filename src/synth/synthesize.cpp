@@ -56,12 +56,8 @@ Sequence read_task(const std::string& path) {
     GEARS_CHECK(j[key].is_array(), path, ": key '", key, "' must be an array of [x, y, z] rows");
     Points p(static_cast<Eigen::Index>(j[key].size()), 3);
     for (size_t t = 0; t < j[key].size(); ++t) {
-      const auto& r = j[key][t];
-      const std::string row = std::string(key) + "[" + std::to_string(t) + "]";
-      GEARS_CHECK(r.is_array() && r.size() == 3, path, ": key '", row, "' must have 3 numbers");
-      for (int c = 0; c < 3; ++c)
-        p(static_cast<Eigen::Index>(t), c) =
-            detail::json_convert<float>(r[c], row + "[" + std::to_string(c) + "]", path);
+      const auto r = json_triple(j[key][t], std::string(key) + "[" + std::to_string(t) + "]", path);
+      for (int c = 0; c < 3; ++c) p(static_cast<Eigen::Index>(t), c) = static_cast<float>(r[c]);
     }
     return p;
   };

@@ -3,6 +3,7 @@
 /// that name the file, the key path and the expected type.
 #pragma once
 
+#include <array>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <type_traits>
@@ -116,6 +117,12 @@ T get_required(const nlohmann::json& j, const std::string& key, const std::strin
               "' is missing; add it (", detail::json_expected<T>(), ")");
   return detail::json_convert<T>(*v, key, where);
 }
+
+/// `v` as the three numbers of a row [x, y, z] (a position, an axis-angle); throws gears::Error
+/// naming `where` and `path` ("stdin line 2: key 'wrist_pos' must be 3 numbers [x, y, z], got
+/// [0,0]"), and for an element that is no number, that element ("wrist_pos[10][0]").
+std::array<double, 3> json_triple(const nlohmann::json& v, const std::string& path,
+                                  const std::string& where);
 
 /// Like get_required, but returns `def` when the key (or a level above it) is absent or null.
 template <typename T>
