@@ -65,18 +65,19 @@ void Sequence::validate(const std::string& where) const {
   check_rows(wrist_orient, T, where, "wrist_orient", false);
   check_rows(obj_transl, T, where, "obj_transl", false);
   check_rows(obj_orient, T, where, "obj_orient", false);
-  check_positions(wrist_pos, where, "wrist_pos");
-  check_positions(obj_transl, where, "obj_transl");
-  check_positions(hand_transl, where, "hand_transl");
-  check_positions(joints, where, "joints");
-  check_positions(joints_init, where, "joints_init");
-  check_positions(verts, where, "verts");
   check_rows(hand_orient, T, where, "hand_orient", true);
   check_rows(hand_pose, T, where, "hand_pose", true);
   check_rows(hand_transl, T, where, "hand_transl", true);
   check_rows(joints, T, where, "joints", true);
   check_rows(joints_init, T, where, "joints_init", true);
   check_rows(verts, T, where, "verts", true);
+  // After the finiteness checks above, which name a NaN as such.
+  check_positions(wrist_pos, where, "wrist_pos");
+  check_positions(obj_transl, where, "obj_transl");
+  check_positions(hand_transl, where, "hand_transl");
+  check_positions(joints, where, "joints");
+  check_positions(joints_init, where, "joints_init");
+  check_positions(verts, where, "verts");
   GEARS_CHECK(hand_pose.rows() == 0 || hand_pose.cols() == 45, where,
               ": key 'hand_pose' must have 45 columns (15 joints × axis-angle), got ",
               hand_pose.cols());

@@ -89,6 +89,10 @@ TEST(Sequence, APositionBeyondAKilometreIsRefusedNamingKeyAndFrame) {
   EXPECT_NE(validation_error(s).find("key 'joints' has a coordinate of -5000 m at frame 1"),
             std::string::npos)
       << validation_error(s);
+  // A NaN is named as one, not as a coordinate out of bounds.
+  s.joints(1, 40) = std::nanf("");
+  EXPECT_NE(validation_error(s).find("key 'joints' has a NaN or Inf at frame 1"), std::string::npos)
+      << validation_error(s);
   EXPECT_TRUE(is_plausible_position(Vec3d(kMaxSceneCoordinate, 0, 0)));
   EXPECT_FALSE(is_plausible_position(Vec3d(0, 0, 1.01 * kMaxSceneCoordinate)));
   EXPECT_FALSE(is_plausible_position(Vec3d(0, std::nan(""), 0)));
