@@ -108,8 +108,9 @@ void add_synthesize_command(CLI::App& app) {
   cmd->add_option("--hand", a.hand, "Hand model file (default: the open hand)");
   cmd->add_option("--device", a.device, "cpu, cuda or cuda:N (default: the checkpoint's)");
   cmd->add_option("--window", a.window,
-                  "Frames per window, 2 to 300 (default: the model's training window)")
-      ->check(CLI::Range(2, 300));
+                  "Frames per window, 2 to " + std::to_string(kMaxSynthesisWindow) +
+                      " (default: the model's training window)")
+      ->check(CLI::Range(2, kMaxSynthesisWindow));
   cmd->add_option("--overlap", a.overlap,
                   "Frames shared by neighbouring windows, fewer than a window (default -1: half)")
       ->check(at_least(-1));

@@ -44,11 +44,8 @@ float window_weight(int i, int n) {
 }  // namespace
 
 WindowPlan window_plan(const ModelConfig& config, const SynthesisOptions& options) {
-  // Temporal attention over a window costs W² per joint: 300 frames (10 s at 30 fps) of 32
-  // windows a batch take half a gigabyte; a longer task gets more windows, not longer ones.
-  constexpr int kMaxWindow = 300;
-  GEARS_CHECK(options.window == 0 || (options.window >= 2 && options.window <= kMaxWindow),
-              "window: ", options.window, " frames; give 2 to ", kMaxWindow,
+  GEARS_CHECK(options.window == 0 || (options.window >= 2 && options.window <= kMaxSynthesisWindow),
+              "window: ", options.window, " frames; give 2 to ", kMaxSynthesisWindow,
               " frames, or 0 for the model's training window (", config.train.window, ")");
   WindowPlan p;
   p.length = options.window > 0 ? options.window : config.train.window;

@@ -15,10 +15,14 @@
 
 namespace gears {
 
+/// The longest synthesis window: temporal attention costs W² per joint, and 300 frames (10 s at
+/// 30 fps) of 32 windows a batch take half a gigabyte; a longer task gets more windows.
+constexpr int kMaxSynthesisWindow = 300;
+
 struct SynthesisOptions {
-  int window = 0;               ///< frames per window (0: the model's training window)
-  int overlap = -1;             ///< frames shared by neighbouring windows (−1: half a window)
-  bool fit = true;              ///< fit the hand model to the joints (paper §3.4)
+  int window = 0;    ///< frames per window, 2 to kMaxSynthesisWindow (0: the training window)
+  int overlap = -1;  ///< frames shared by neighbouring windows (−1: half a window)
+  bool fit = true;   ///< fit the hand model to the joints (paper §3.4)
   bool write_vertices = false;  ///< also fill Sequence::verts
   /// The fit on the task's wrist (fit_hand_on_wrist); by default it holds the wrist's
   /// orientation (FitOptions::hold_wrist_orientation).
