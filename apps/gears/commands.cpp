@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <sstream>
 #include <system_error>
 
 namespace gears::cli {
@@ -112,12 +111,6 @@ CLI::Validator number_from(double min, bool strict, const std::string& what) {
       "");
 }
 
-std::string shown(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 CLI::Validator positive() {
@@ -127,7 +120,7 @@ CLI::Validator non_negative() {
   return number_from(0, false, "0 or more");
 }
 CLI::Validator at_least(double min) {
-  return number_from(min, false, "at least " + shown(min));
+  return number_from(min, false, detail::concat("at least ", min));
 }
 
 CLI::Validator input_file(std::vector<std::string> extensions, std::string hint) {

@@ -71,9 +71,6 @@ void add_render_command(CLI::App& app) {
     for (std::string f; std::getline(list, f, ',');)
       GEARS_CHECK(f.size() < 10 && std::stoi(f) < T, "render: frame ", f,
                   " is past the last frame of ", file, " (", T - 1, ")");
-    const fs::path parent = fs::absolute(out).parent_path();
-    GEARS_CHECK(fs::is_directory(parent), "render: cannot write ", out, ": folder ",
-                parent.string(), " does not exist");
     const std::string viewer = find_viewer_dir();
     GEARS_CHECK(fs::exists(viewer + "/node_modules/playwright-core"), "render: ", viewer,
                 "/node_modules/playwright-core is missing; run scripts/setup-viewer");

@@ -174,10 +174,6 @@ long mesh_vertices(const nlohmann::json& doc, const nlohmann::json& node) {
   return doc["accessors"][prim["attributes"]["POSITION"].get<size_t>()]["count"].get<long>();
 }
 
-}  // namespace
-
-namespace {
-
 /// The scene's extras.gears of a gears export, or null.
 const nlohmann::json* gears_extras(const nlohmann::json& doc) {
   const auto scenes = doc.find("scenes");
