@@ -299,6 +299,9 @@ def load_grab(path):
     return {k: (z[k].item() if z[k].dtype == object and z[k].shape == () else z[k]) for k in z.files}
 
 
+RATES_TOLD = set()  # the sequence frame rates whose clip rate differs from --fps, said once each
+
+
 class BadSequence(Exception):
     """A GRAB sequence file that does not hold what the importer reads; the message says what."""
 
@@ -313,21 +316,27 @@ def field(g, path):
     return cur
 
 
-def frames_of(g, path, T, width):
-    """The (T, width) float array at `path`, or BadSequence saying how it differs."""
-    a = np.asarray(field(g, path), np.float64)
+def as_frames(value, name, T, width):
+    """`value` as a (T, width) float array, or BadSequence saying how its shape differs."""
+    a = np.asarray(value, np.float64)
     if a.ndim == 0 or a.shape[0] != T or a.size != T * width:
         raise BadSequence("'%s' has shape %s; expected (%d, %d), one row per frame of the object"
-                          % (path, a.shape, T, width))
+                          % (name, a.shape, T, width))
     return a.reshape(T, width)
+
+
+def frames_of(g, path, T, width):
+    """The (T, width) float array at `path` of the sequence."""
+    return as_frames(field(g, path), path, T, width)
 
 
 def hand_params(g, key, T):
     p = field(g, key + ".params")
+    name = key + ".params.fullpose"
     pose = p.get("fullpose")
     if pose is None or np.asarray(pose).shape[-1] != 45:
         if "hand_pose" in p and np.asarray(p["hand_pose"]).shape[-1] == 45:
-            pose = p["hand_pose"]
+            name, pose = key + ".params.hand_pose", p["hand_pose"]
         else:
             widths = {k: np.asarray(p[k]).shape[-1] for k in ("fullpose", "hand_pose") if k in p}
             raise BadSequence("'%s.params' has no 45-D pose (%s); a PCA pose must be converted "
@@ -335,7 +344,7 @@ def hand_params(g, key, T):
                               % (key, ", ".join("%s is %d-D" % kv for kv in widths.items())
                                  or "neither 'fullpose' nor 'hand_pose'"))
     return (frames_of(g, key + ".params.global_orient", T, 3),
-            frames_of({"p": {"pose": pose}}, "p.pose", T, 45),
+            as_frames(pose, name, T, 45),
             frames_of(g, key + ".params.transl", T, 3))
 
 
@@ -430,7 +439,8 @@ def import_sequence(f, a, name, subject, objects, mesh_root, right, left, betas,
     obj = str(field(g, "obj_name"))
     rate = float(field(g, "framerate"))
     step = max(1, int(round(rate / a.fps)))
-    if abs(rate / step - a.fps) > 1e-6 and not objects:
+    if abs(rate / step - a.fps) > 1e-6 and rate not in RATES_TOLD:
+        RATES_TOLD.add(rate)
         print("grab_to_gears: %g fps sequences give clips of %g fps for --fps %g (every "
               "%d frames)" % (rate, rate / step, a.fps, step), file=sys.stderr)
     T = np.asarray(field(g, "object.params.transl")).shape[0]
